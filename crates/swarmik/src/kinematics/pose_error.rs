@@ -1,0 +1,51 @@
+//! Pose error: the quantity every solver minimises (spec §2).
+//!
+//! * position error `e_p = ‖p(q) − p*‖₂` (robot length unit);
+//! * orientation error `e_R = angle(R*ᵀ R(q)) ∈ [0, π]` (rad), computed as
+//!   `atan2(‖vee(M − Mᵀ)‖/2, (tr M − 1)/2)` with `M = R*ᵀR`, which stays accurate near 0 and
+//!   near π where a bare `acos` of the trace loses half the digits;
+//! * fitness `f = Σ_ee w_p·e_p + λ·e_R` with λ in length per radian.
+
+use super::frame::Frame;
+
+/// Position and orientation error of one pose against a target.
+#[inline]
+pub fn pose_errors(pose: &Frame, target: &Frame) -> (f64, f64) {
+    let dp = [
+        pose.p[0] - target.p[0],
+        pose.p[1] - target.p[1],
+        pose.p[2] - target.p[2],
+    ];
+    let ep = (dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]).sqrt();
+    (ep, orientation_error(pose, target))
+}
+
+/// Orientation error in radians, in `[0, π]`.
+#[inline]
+pub fn orientation_error(pose: &Frame, target: &Frame) -> f64 {
+    let t = [target.x, target.y, target.z];
+    let r = [pose.x, pose.y, pose.z];
+    let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    // M_ij = t_i · r_j  (M = R*ᵀ R)
+    let m = |i: usize, j: usize| dot(&t[i], &r[j]);
+    let tr = m(0, 0) + m(1, 1) + m(2, 2);
+    let vx = m(2, 1) - m(1, 2);
+    let vy = m(0, 2) - m(2, 0);
+    let vz = m(1, 0) - m(0, 1);
+    let sin = 0.5 * (vx * vx + vy * vy + vz * vz).sqrt();
+    let cos = 0.5 * (tr - 1.0);
+    sin.atan2(cos)
+}
+
+/// The rotation vector `ω` (axis × angle, base frame) that turns `pose`'s orientation into
+/// `target`'s: `R* = exp([ω]×)·R`. Robust at every angle, including π.
+pub fn rotation_error_vector(pose: &Frame, target: &Frame) -> [f64; 3] {
+    // E = R* Rᵀ in the base frame.
+    let t = target.rotation_matrix();
+    let r = pose.rotation_matrix();
+    let e = t * r.transpose();
+    // Shepperd's method (inside nalgebra) stays accurate at every angle.
+    let rot = nalgebra::Rotation3::from_matrix_unchecked(e);
+    let v = nalgebra::UnitQuaternion::from_rotation_matrix(&rot).scaled_axis();
+    [v[0], v[1], v[2]]
+}
