@@ -16,6 +16,7 @@
 
 pub mod error;
 pub mod kinematics;
+pub mod pso;
 pub mod robots;
 
 pub use error::{Error, Result};
