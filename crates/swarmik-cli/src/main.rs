@@ -1,1 +1,40 @@
-fn main() {}
+//! `swarmik`: the command-line interface. Each subcommand parses its arguments, calls one
+//! library function, and prints the result.
+
+mod args;
+mod cmd_fk;
+mod cmd_robots;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Robot inverse kinematics with particle swarms.
+#[derive(Parser)]
+#[command(name = "swarmik", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the built-in robots (DOF, joints, limits, unit).
+    Robots(cmd_robots::RobotsArgs),
+    /// Forward kinematics: print every end-effector pose for a joint vector.
+    Fk(cmd_fk::FkArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Robots(a) => cmd_robots::run(a),
+        Command::Fk(a) => cmd_fk::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}

@@ -1,0 +1,67 @@
+//! Argument parsing shared by several subcommands.
+
+use anyhow::{bail, Context, Result};
+use swarmik::kinematics::JointKind;
+use swarmik::Robot;
+
+/// Loads `--robot`: a built-in name or a robot file.
+pub fn load_robot(name: &str) -> Result<Robot> {
+    Ok(swarmik::robots::load(name)?)
+}
+
+/// Parses a comma-separated list of numbers, naming the bad token on error.
+pub fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
+    text.split(',')
+        .map(|t| t.trim())
+        .enumerate()
+        .map(|(i, t)| {
+            let v: f64 = t
+                .parse()
+                .with_context(|| format!("{what}: value {} (`{t}`) is not a number", i + 1))?;
+            if !v.is_finite() {
+                bail!("{what}: value {} (`{t}`) is not finite", i + 1);
+            }
+            Ok(v)
+        })
+        .collect()
+}
+
+/// Parses a joint vector: radians (or degrees with `degrees`) for revolute joints, robot
+/// length unit for prismatic ones; checks count, finiteness and (unless allowed) limits.
+pub fn parse_joints(
+    robot: &Robot,
+    text: &str,
+    degrees: bool,
+    allow_outside: bool,
+) -> Result<Vec<f64>> {
+    let mut q = parse_list(text, "--joints")?;
+    if q.len() != robot.dof() {
+        bail!(
+            "robot `{}` has {} joints ({}), but {} values were given",
+            robot.name(),
+            robot.dof(),
+            robot
+                .joints()
+                .iter()
+                .map(|j| j.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+            q.len()
+        );
+    }
+    if degrees {
+        for (v, j) in q.iter_mut().zip(robot.joints()) {
+            if j.kind == JointKind::Revolute {
+                *v = v.to_radians();
+            }
+        }
+    }
+    robot.check_joints(&q, allow_outside).map_err(|e| {
+        if matches!(e, swarmik::Error::OutsideLimits { .. }) {
+            anyhow::anyhow!("{e} (pass --allow-outside-limits to evaluate it anyway)")
+        } else {
+            e.into()
+        }
+    })?;
+    Ok(q)
+}
