@@ -15,7 +15,9 @@
 //! ```
 
 pub mod error;
+pub mod goal;
 pub mod kinematics;
+pub mod objective;
 pub mod pso;
 pub mod robots;
 

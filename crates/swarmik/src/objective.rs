@@ -1,0 +1,294 @@
+//! The IK objective: the pose-error fitness a swarm minimises (spec §2).
+//!
+//! `f(q) = Σ_ee [ e_p(q) + λ·e_R(q) ]`, with `e_p` the position distance (robot unit) and
+//! `e_R` the rotation angle (rad) of each end-effector (orientation is skipped for
+//! position-only targets). λ is a length per radian: its default, 100 mm/rad, weighs an
+//! orientation error as the displacement it causes at a point 100 mm from the wrist — the
+//! scale of a typical tool — so neither term swamps the other on arm-sized robots.
+//! Success is judged separately by [`Tolerances`], never by `f`.
+
+use crate::error::{Error, Result};
+use crate::goal::{Goal, GoalMode};
+use crate::kinematics::{
+    orientation_error, pose_errors, rotation_error_vector, BatchFk, FkWorkspace, Frame, LengthUnit,
+    Robot,
+};
+use crate::pso::Objective;
+use serde::{Deserialize, Serialize};
+
+/// Physical success tolerances, in SI units (converted through the robot's unit when used).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tolerances {
+    /// Position tolerance in metres (default 1e-6 m = 1 µm).
+    pub position_m: f64,
+    /// Orientation tolerance in radians (default 1e-6 rad).
+    pub orientation_rad: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            position_m: 1e-6,
+            orientation_rad: 1e-6,
+        }
+    }
+}
+
+impl Tolerances {
+    /// Checks that both tolerances are positive and finite.
+    pub fn check(&self) -> Result<()> {
+        for (name, v) in [
+            ("position tolerance", self.position_m),
+            ("orientation tolerance", self.orientation_rad),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::InvalidConfig(format!(
+                    "{name} must be positive and finite, got {v}"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The position tolerance in `unit`.
+    pub fn position_in(&self, unit: LengthUnit) -> f64 {
+        unit.from_metres(self.position_m)
+    }
+}
+
+/// Default orientation weight λ: 0.1 m per radian.
+pub const DEFAULT_LAMBDA_M_PER_RAD: f64 = 0.1;
+
+/// Per-end-effector errors of a joint vector, and whether they meet the tolerances.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PoseReport {
+    /// Position error per end-effector (robot unit).
+    pub position_error: Vec<f64>,
+    /// Orientation error per end-effector (rad; 0 for position-only targets).
+    pub orientation_error: Vec<f64>,
+    /// Every end-effector within tolerance and every joint inside its limits.
+    pub success: bool,
+}
+
+/// The IK fitness over a robot's joint box.
+#[derive(Debug, Clone)]
+pub struct PoseObjective<'a> {
+    robot: &'a Robot,
+    goal: Goal,
+    lambda: f64,
+    position_tolerance: f64,
+    orientation_tolerance: f64,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    /// 1.0 where the orientation term counts, 0.0 for position-only targets.
+    orientation_on: Vec<f64>,
+}
+
+/// Scratch space of a [`PoseObjective`].
+#[derive(Debug, Clone)]
+pub struct PoseWorkspace {
+    batch: BatchFk,
+    single: FkWorkspace,
+    poses: Vec<Frame>,
+}
+
+impl<'a> PoseObjective<'a> {
+    /// The objective for `goal` (checked here) with orientation weight `lambda_m_per_rad`
+    /// (metres per radian; converted to the robot's unit) and success `tolerances`.
+    pub fn new(
+        robot: &'a Robot,
+        goal: Goal,
+        lambda_m_per_rad: f64,
+        tolerances: Tolerances,
+    ) -> Result<Self> {
+        goal.check(robot)?;
+        tolerances.check()?;
+        if !(lambda_m_per_rad.is_finite() && lambda_m_per_rad >= 0.0) {
+            return Err(Error::InvalidConfig(format!(
+                "orientation weight λ must be finite and ≥ 0, got {lambda_m_per_rad}"
+            )));
+        }
+        let orientation_on = goal
+            .targets
+            .iter()
+            .map(|t| {
+                if t.mode == GoalMode::FullPose {
+                    1.0
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        Ok(PoseObjective {
+            robot,
+            lambda: robot.unit().from_metres(lambda_m_per_rad),
+            position_tolerance: tolerances.position_in(robot.unit()),
+            orientation_tolerance: tolerances.orientation_rad,
+            lower: robot.lower(),
+            upper: robot.upper(),
+            orientation_on,
+            goal,
+        })
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        self.robot
+    }
+
+    /// The goal.
+    pub fn goal(&self) -> &Goal {
+        &self.goal
+    }
+
+    /// λ in the robot's length unit per radian.
+    pub fn lambda(&self) -> f64 {
+        self.lambda
+    }
+
+    /// Position tolerance in the robot's unit.
+    pub fn position_tolerance(&self) -> f64 {
+        self.position_tolerance
+    }
+
+    /// Orientation tolerance (rad).
+    pub fn orientation_tolerance(&self) -> f64 {
+        self.orientation_tolerance
+    }
+
+    #[inline]
+    fn fitness_of(&self, poses: &[Frame]) -> f64 {
+        let mut f = 0.0;
+        for ((pose, t), on) in poses
+            .iter()
+            .zip(&self.goal.targets)
+            .zip(&self.orientation_on)
+        {
+            let dp = [
+                pose.p[0] - t.pose.p[0],
+                pose.p[1] - t.pose.p[1],
+                pose.p[2] - t.pose.p[2],
+            ];
+            f += (dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]).sqrt();
+            if *on != 0.0 {
+                f += self.lambda * orientation_error(pose, &t.pose);
+            }
+        }
+        f
+    }
+
+    /// Errors and success of joint vector `q` (checked independently by single FK).
+    pub fn report(&self, ws: &mut PoseWorkspace, q: &[f64]) -> PoseReport {
+        let ne = self.robot.end_effectors().len();
+        let poses = &mut ws.poses[..ne];
+        self.robot.fk_into(q, &mut ws.single, poses);
+        let mut pe = Vec::with_capacity(ne);
+        let mut oe = Vec::with_capacity(ne);
+        let mut ok = self.robot.within_limits(q);
+        for ((pose, t), on) in poses
+            .iter()
+            .zip(&self.goal.targets)
+            .zip(&self.orientation_on)
+        {
+            let (ep, er) = pose_errors(pose, &t.pose);
+            let er = if *on != 0.0 { er } else { 0.0 };
+            ok &= within(
+                pose,
+                t,
+                ep,
+                er,
+                self.position_tolerance,
+                self.orientation_tolerance,
+            );
+            pe.push(ep);
+            oe.push(er);
+        }
+        PoseReport {
+            position_error: pe,
+            orientation_error: oe,
+            success: ok,
+        }
+    }
+}
+
+/// Whether one end-effector's pose meets its target's tolerances.
+fn within(pose: &Frame, t: &crate::goal::EeTarget, ep: f64, er: f64, ptol: f64, otol: f64) -> bool {
+    match &t.axis_tolerance {
+        None => ep <= ptol && (t.mode == GoalMode::PositionOnly || er <= otol),
+        Some(tol) => {
+            let dp = [
+                t.pose.p[0] - pose.p[0],
+                t.pose.p[1] - pose.p[1],
+                t.pose.p[2] - pose.p[2],
+            ];
+            let pos_ok = (0..3).all(|i| dp[i].abs() <= tol[i]);
+            let rot_ok = t.mode == GoalMode::PositionOnly || {
+                let w = rotation_error_vector(pose, &t.pose);
+                (0..3).all(|i| w[i].abs() <= tol[3 + i])
+            };
+            pos_ok && rot_ok
+        }
+    }
+}
+
+impl Objective for PoseObjective<'_> {
+    type Workspace = PoseWorkspace;
+
+    fn dim(&self) -> usize {
+        self.robot.dof()
+    }
+
+    fn lower(&self) -> &[f64] {
+        &self.lower
+    }
+
+    fn upper(&self) -> &[f64] {
+        &self.upper
+    }
+
+    fn workspace(&self) -> PoseWorkspace {
+        PoseWorkspace {
+            batch: BatchFk::new(self.robot),
+            single: FkWorkspace::new(self.robot),
+            poses: vec![Frame::IDENTITY; self.robot.end_effectors().len()],
+        }
+    }
+
+    fn evaluate(&self, ws: &mut PoseWorkspace, xs: &[f64], out: &mut [f64]) {
+        let ne = self.robot.end_effectors().len();
+        let n = xs.len() / self.robot.dof();
+        if ws.poses.len() < n * ne {
+            // Grows once, on the first batch; later batches of the same size reuse it.
+            ws.poses.resize(n * ne, Frame::IDENTITY);
+        }
+        ws.batch.eval(self.robot, xs, &mut ws.poses[..n * ne]);
+        for (i, o) in out.iter_mut().enumerate().take(n) {
+            *o = self.fitness_of(&ws.poses[i * ne..(i + 1) * ne]);
+        }
+    }
+
+    fn goal_reached(&self, ws: &mut PoseWorkspace, x: &[f64], _f: f64) -> bool {
+        // Allocation-free: called inside the swarm loop whenever the global best improves.
+        let ne = self.robot.end_effectors().len();
+        let poses = &mut ws.poses[..ne];
+        self.robot.fk_into(x, &mut ws.single, poses);
+        self.robot.within_limits(x)
+            && poses
+                .iter()
+                .zip(&self.goal.targets)
+                .zip(&self.orientation_on)
+                .all(|((pose, t), on)| {
+                    let (ep, er) = pose_errors(pose, &t.pose);
+                    let er = if *on != 0.0 { er } else { 0.0 };
+                    within(
+                        pose,
+                        t,
+                        ep,
+                        er,
+                        self.position_tolerance,
+                        self.orientation_tolerance,
+                    )
+                })
+    }
+}
