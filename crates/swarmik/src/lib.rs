@@ -20,6 +20,7 @@ pub mod kinematics;
 pub mod objective;
 pub mod pso;
 pub mod robots;
+pub mod seed;
 
 pub use error::{Error, Result};
 pub use kinematics::{Frame, Robot};

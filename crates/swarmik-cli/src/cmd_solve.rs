@@ -1,0 +1,262 @@
+//! `swarmik solve`.
+
+use crate::args::{load_robot_with, parse_joints, RobotArgs};
+use crate::targets::goal_from_json;
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde_json::{json, Value};
+use std::io::{BufRead, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use swarmik::goal::Goal;
+use swarmik::solve::{SolveReport, Solver, SolverConfig};
+
+/// Arguments of `swarmik solve`.
+#[derive(Args)]
+pub struct SolveArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+    /// Target = FK of these joints (flat order; radians, or degrees with --degrees).
+    #[arg(long, allow_hyphen_values = true, group = "target_src")]
+    target_joints: Option<String>,
+    /// A JSON target file: {"poses": [4×4, ...]} or {"joints": [...]}.
+    #[arg(long, group = "target_src")]
+    target: Option<PathBuf>,
+    /// A JSON-lines file of targets; one JSON result line per target, in input order.
+    #[arg(long, group = "target_src")]
+    targets: Option<PathBuf>,
+    /// --target-joints are in degrees (revolute joints).
+    #[arg(long)]
+    degrees: bool,
+    #[command(flatten)]
+    solver: SolverArgs,
+    /// Print JSON (always on with --targets).
+    #[arg(long)]
+    json: bool,
+}
+
+/// Solver options shared by `solve` and `track`.
+#[derive(Args, Clone)]
+pub struct SolverArgs {
+    /// Algorithm: hybrid (default: swarm + Levenberg–Marquardt), lm, spso, pso1..pso13,
+    /// mupso, mu-mldiw, mu-nldiw, ldiw, nldiw, mldiw (append -lit for w 0.9→0.4).
+    #[arg(long)]
+    pub algorithm: Option<String>,
+    /// Swarm size.
+    #[arg(long)]
+    pub swarm: Option<usize>,
+    /// Maximum swarm iterations T.
+    #[arg(long)]
+    pub iterations: Option<usize>,
+    /// Random seed (results are bit-identical for the same seed).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// A TOML configuration file overriding any solver constant (see docs/solve.md).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Override one constant, e.g. `--set swarm.velocity_clamp=0.1` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Position tolerance in metres (default 1e-6 = 1 µm).
+    #[arg(long)]
+    pub position_tolerance: Option<f64>,
+    /// Orientation tolerance in radians (default 1e-6).
+    #[arg(long)]
+    pub orientation_tolerance: Option<f64>,
+    /// Wall-time budget per solve, in milliseconds.
+    #[arg(long)]
+    pub timeout_ms: Option<f64>,
+    /// Return up to K distinct solutions (a number, or `all`).
+    #[arg(long)]
+    pub solutions: Option<String>,
+    /// Prefer the solution closest to these joints (flat order, radians / robot unit).
+    #[arg(long, allow_hyphen_values = true)]
+    pub near: Option<String>,
+}
+
+impl SolverArgs {
+    /// Builds the solver configuration: defaults, then the config file, then `--set`, then flags.
+    pub fn config(&self, robot: &swarmik::Robot) -> Result<SolverConfig> {
+        let mut overrides = toml::Table::new();
+        if let Some(path) = &self.config {
+            let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+            overrides = toml::from_str(&text).with_context(|| format!("malformed config file {}", path.display()))?;
+        }
+        for kv in &self.set {
+            let (k, v) = kv.split_once('=').with_context(|| format!("--set `{kv}`: expected KEY=VALUE"))?;
+            let value: toml::Value = toml::from_str::<toml::Table>(&format!("x = {v}"))
+                .ok()
+                .and_then(|mut t| t.remove("x"))
+                .unwrap_or_else(|| toml::Value::String(v.to_string()));
+            swarmik::solve::set_path(&mut overrides, k.trim(), value)?;
+        }
+        let flag = |t: &mut toml::Table, k: &str, v: toml::Value| swarmik::solve::set_path(t, k, v);
+        if let Some(a) = &self.algorithm {
+            flag(&mut overrides, "algorithm", toml::Value::String(a.clone()))?;
+        }
+        if let Some(n) = self.swarm {
+            flag(&mut overrides, "swarm.swarm_size", toml::Value::Integer(n as i64))?;
+        }
+        if let Some(n) = self.iterations {
+            flag(&mut overrides, "swarm.iterations", toml::Value::Integer(n as i64))?;
+        }
+        if let Some(v) = self.position_tolerance {
+            flag(&mut overrides, "tolerances.position_m", toml::Value::Float(v))?;
+        }
+        if let Some(v) = self.orientation_tolerance {
+            flag(&mut overrides, "tolerances.orientation_rad", toml::Value::Float(v))?;
+        }
+        if let Some(v) = self.timeout_ms {
+            flag(&mut overrides, "timeout_ms", toml::Value::Float(v))?;
+        }
+        if let Some(s) = &self.solutions {
+            let k: i64 = if s == "all" {
+                0
+            } else {
+                let k: i64 = s.parse().with_context(|| format!("--solutions `{s}`: expected a number or `all`"))?;
+                if k < 1 {
+                    bail!("--solutions must be at least 1 (or `all`), got {k}");
+                }
+                k
+            };
+            flag(&mut overrides, "solutions", toml::Value::Integer(k))?;
+        }
+        if let Some(n) = &self.near {
+            let q = parse_joints(robot, n, false, false).context("--near")?;
+            flag(&mut overrides, "near", toml::Value::Array(q.into_iter().map(toml::Value::Float).collect()))?;
+        }
+        Ok(SolverConfig::from_overrides(overrides)?)
+    }
+}
+
+/// One result as a JSON line.
+pub fn report_json(robot: &swarmik::Robot, r: &SolveReport) -> Value {
+    let mut v = serde_json::to_value(r).unwrap_or(Value::Null);
+    if let Value::Object(m) = &mut v {
+        m.insert("robot".into(), json!(robot.name()));
+        m.insert("unit".into(), json!(robot.unit().symbol()));
+    }
+    v
+}
+
+/// Solves one target or a file of targets.
+pub fn run(a: SolveArgs) -> Result<ExitCode> {
+    let robot = load_robot_with(&a.robot)?;
+    let cfg = a.solver.config(&robot)?;
+    let solver = Solver::new(cfg)?;
+    if let Some(path) = &a.targets {
+        return solve_many(&robot, &solver, path, a.solver.seed);
+    }
+    let goal: Goal = if let Some(j) = &a.target_joints {
+        let q = parse_joints(&robot, j, a.degrees, false).context("--target-joints")?;
+        Goal::from_fk(&robot, &q)?
+    } else if let Some(p) = &a.target {
+        let text = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+        let v: Value = serde_json::from_str(&text).with_context(|| format!("{} is not valid JSON", p.display()))?;
+        goal_from_json(&robot, &v).with_context(|| format!("target in {}", p.display()))?
+    } else {
+        match robot.ideal_joints() {
+            Some(q) => Goal::from_fk(&robot, q)?,
+            None => bail!("give a target: --target-joints, --target FILE.json or --targets FILE.jsonl"),
+        }
+    };
+    let r = solver.solve(&robot, &goal, a.solver.seed)?;
+    if a.json {
+        println!("{}", serde_json::to_string(&report_json(&robot, &r))?);
+    } else {
+        print_human(&robot, &r);
+    }
+    Ok(if r.success { ExitCode::SUCCESS } else { ExitCode::from(2) })
+}
+
+fn print_human(robot: &swarmik::Robot, r: &SolveReport) {
+    println!("robot {} ({} DOF, lengths in {}), algorithm {}", robot.name(), robot.dof(), robot.unit(), r.algorithm);
+    println!("success: {}   stop: {}", r.success, r.stop);
+    let js: Vec<String> = r
+        .joints
+        .iter()
+        .zip(robot.joints())
+        .map(|(v, j)| match j.kind {
+            swarmik::kinematics::JointKind::Revolute => format!("{}={:.6}°", j.name, v.to_degrees()),
+            swarmik::kinematics::JointKind::Prismatic => format!("{}={:.6}{}", j.name, v, robot.unit()),
+        })
+        .collect();
+    println!("joints: {}", js.join(" "));
+    for (k, e) in robot.end_effectors().iter().enumerate() {
+        println!(
+            "  {}: position error {:.3e} {}, orientation error {:.3e} rad",
+            e.name, r.position_error[k], robot.unit(), r.orientation_error[k]
+        );
+    }
+    println!(
+        "iterations {} (last improvement {}), evaluations {}, time {:.1} µs",
+        r.iterations, r.last_improvement, r.evaluations, r.time_us
+    );
+    if r.solutions.len() > 1 {
+        println!("{} distinct solutions:", r.solutions.len());
+        for s in &r.solutions {
+            println!("  {:?}", s.joints.iter().map(|v| (v * 1e6).round() / 1e6).collect::<Vec<_>>());
+        }
+    }
+}
+
+fn solve_many(robot: &swarmik::Robot, solver: &Solver, path: &PathBuf, seed: u64) -> Result<ExitCode> {
+    let file = std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut lines = Vec::new();
+    for (i, l) in std::io::BufReader::new(file).lines().enumerate() {
+        let l = l.with_context(|| format!("{}: cannot read line {}", path.display(), i + 1))?;
+        if !l.trim().is_empty() {
+            lines.push((i + 1, l));
+        }
+    }
+    let bar = ProgressBar::new(lines.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} solving [{bar:30}] {pos}/{len} targets, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let results: Vec<(usize, std::result::Result<SolveReport, String>)> = lines
+        .par_iter()
+        .map(|(n, l)| {
+            let r = (|| -> Result<SolveReport> {
+                let v: Value = serde_json::from_str(l).context("malformed JSON")?;
+                let goal = goal_from_json(robot, &v)?;
+                // A per-target seed derived from the master seed and the line number, so results
+                // do not depend on scheduling.
+                Ok(solver.solve(robot, &goal, swarmik::seed::derive(seed, *n as u64))?)
+            })();
+            bar.inc(1);
+            (*n, r.map_err(|e| format!("{e:#}")))
+        })
+        .collect();
+    bar.finish_and_clear();
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    let (mut all_ok, mut errors) = (true, 0usize);
+    for (n, r) in &results {
+        match r {
+            Ok(r) => {
+                all_ok &= r.success;
+                let mut v = report_json(robot, r);
+                if let Value::Object(m) = &mut v {
+                    m.insert("line".into(), json!(n));
+                }
+                writeln!(out, "{}", serde_json::to_string(&v)?)?;
+            }
+            Err(e) => {
+                errors += 1;
+                eprintln!("error: {}: line {n}: {e}", path.display());
+                writeln!(out, "{}", json!({"line": n, "error": e}))?;
+            }
+        }
+    }
+    out.flush()?;
+    Ok(if errors > 0 {
+        ExitCode::from(1)
+    } else if all_ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(2)
+    })
+}

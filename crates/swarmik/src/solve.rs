@@ -1,0 +1,489 @@
+//! The solve API: one [`Solver`] built from a checked [`SolverConfig`], solving IK goals for any
+//! robot with the paper's swarms, Levenberg–Marquardt, or the hybrid of both (the default).
+//!
+//! * `hybrid` — LM from the start point (the `near` joints, or the middle of the limits); if
+//!   that fails, a small swarm whose global best is polished by LM every few iterations
+//!   (memetic), restarted with fresh seeds until the time or attempt budget runs out.
+//! * `lm` — LM with seeded random restarts.
+//! * any swarm preset (`spso`, `pso1`..`pso13`, `mupso`, ...) — the paper's algorithms,
+//!   unchanged: a pure swarm, no gradient step.
+//!
+//! Not converging is a status ([`SolveReport::success`]), not an error.
+
+use crate::error::{Error, Result};
+use crate::goal::Goal;
+use crate::kinematics::Robot;
+use crate::objective::{PoseObjective, PoseWorkspace, Tolerances, DEFAULT_LAMBDA_M_PER_RAD};
+use crate::pso::{
+    preset_names, NoObserver, NoPolish, Objective, Observer, Polish, StopReason, Swarm, SwarmConfig,
+    SwarmOutcome,
+};
+use crate::refine::{refine_checked, RefineConfig, RefineWorkspace, ValidRefineConfig};
+use serde::{Deserialize, Serialize};
+use std::time::{Duration, Instant};
+
+/// Names of the non-swarm algorithms.
+pub const SOLVER_ALGORITHMS: [&str; 2] = ["hybrid", "lm"];
+
+/// Every valid `algorithm` value.
+pub fn algorithm_names() -> Vec<String> {
+    let mut v: Vec<String> = SOLVER_ALGORITHMS.iter().map(|s| s.to_string()).collect();
+    v.extend(preset_names());
+    v
+}
+
+/// Settings of the hybrid algorithm.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HybridConfig {
+    /// Polish the swarm's global best by LM every this many iterations.
+    pub polish_every: usize,
+    /// Largest number of swarm restarts (each with its own derived seed).
+    pub max_attempts: usize,
+}
+
+impl Default for HybridConfig {
+    fn default() -> Self {
+        HybridConfig {
+            polish_every: 5,
+            max_attempts: 50,
+        }
+    }
+}
+
+/// Everything that configures a [`Solver`]; every constant can be overridden from a TOML
+/// table (see [`SolverConfig::from_overrides`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverConfig {
+    /// `hybrid`, `lm` or a swarm preset (see [`algorithm_names`]).
+    pub algorithm: String,
+    /// The swarm (for swarm presets and the hybrid).
+    pub swarm: SwarmConfig,
+    /// Levenberg–Marquardt constants (for `lm` and the hybrid).
+    pub refine: RefineConfig,
+    /// The hybrid's constants.
+    pub hybrid: HybridConfig,
+    /// Random restarts of `lm`.
+    pub lm_restarts: usize,
+    /// Orientation weight λ of the swarm's fitness, metres per radian.
+    pub lambda_m_per_rad: f64,
+    /// Success tolerances.
+    pub tolerances: Tolerances,
+    /// Wall-time budget per solve (milliseconds).
+    pub timeout_ms: Option<f64>,
+    /// Number of distinct solutions wanted (1; 0 = all that can be found).
+    pub solutions: usize,
+    /// Prefer solutions close to these joints.
+    pub near: Option<Vec<f64>>,
+}
+
+impl SolverConfig {
+    /// The defaults for `algorithm` (the swarm preset's schedule for swarm algorithms; a
+    /// 20-particle SPSO swarm of 100 iterations for the hybrid).
+    pub fn for_algorithm(algorithm: &str) -> Result<SolverConfig> {
+        let name = algorithm.trim().to_ascii_lowercase();
+        let swarm = match name.as_str() {
+            "hybrid" => SwarmConfig {
+                swarm_size: 20,
+                iterations: 100,
+                ..SwarmConfig::default()
+            },
+            "lm" => SwarmConfig::default(),
+            other => SwarmConfig::default().with_preset(other).map_err(|_| {
+                Error::InvalidConfig(format!(
+                    "unknown algorithm `{algorithm}`; valid names are: {}",
+                    algorithm_names().join(", ")
+                ))
+            })?,
+        };
+        Ok(SolverConfig {
+            algorithm: name,
+            swarm,
+            refine: RefineConfig::default(),
+            hybrid: HybridConfig::default(),
+            lm_restarts: 200,
+            lambda_m_per_rad: DEFAULT_LAMBDA_M_PER_RAD,
+            tolerances: Tolerances::default(),
+            timeout_ms: None,
+            solutions: 1,
+            near: None,
+        })
+    }
+
+    /// The defaults for the table's `algorithm` (default `hybrid`), with every value of the
+    /// table laid over them (nested tables merge key by key), e.g.
+    /// `{algorithm = "pso7", swarm = {swarm_size = 60}}`.
+    pub fn from_overrides(overrides: toml::Table) -> Result<SolverConfig> {
+        let algorithm = match overrides.get("algorithm") {
+            None => "hybrid".to_string(),
+            Some(toml::Value::String(s)) => s.clone(),
+            Some(v) => return Err(Error::InvalidConfig(format!("`algorithm` must be a string, got {v}"))),
+        };
+        let base = SolverConfig::for_algorithm(&algorithm)?;
+        let mut table = toml::Table::try_from(&base)
+            .map_err(|e| Error::InvalidConfig(format!("cannot represent the defaults: {e}")))?;
+        merge(&mut table, overrides);
+        if let Some(toml::Value::String(s)) = table.get_mut("algorithm") {
+            *s = s.trim().to_ascii_lowercase();
+        }
+        table
+            .try_into()
+            .map_err(|e: toml::de::Error| Error::InvalidConfig(e.message().to_string()))
+    }
+}
+
+/// Lays `over` onto `base`, merging nested tables key by key.
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+/// Sets `a.b.c = value` in a TOML table, creating the intermediate tables.
+pub fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<()> {
+    let mut parts: Vec<&str> = path.split('.').collect();
+    let last = parts.pop().filter(|s| !s.is_empty()).ok_or_else(|| Error::InvalidConfig(format!("empty key in `{path}`")))?;
+    let mut t = table;
+    for p in parts {
+        let entry = t.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = match entry {
+            toml::Value::Table(x) => x,
+            _ => return Err(Error::InvalidConfig(format!("`{p}` in `{path}` is not a table"))),
+        };
+    }
+    t.insert(last.to_string(), value);
+    Ok(())
+}
+
+/// One solution in a [`SolveReport`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Solution {
+    /// Joint vector.
+    pub joints: Vec<f64>,
+    /// Position error per end-effector (robot unit).
+    pub position_error: Vec<f64>,
+    /// Orientation error per end-effector (rad).
+    pub orientation_error: Vec<f64>,
+}
+
+/// The result of one solve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolveReport {
+    /// Joint vector found (the best effort when `success` is false).
+    pub joints: Vec<f64>,
+    /// Every end-effector within the tolerances and every joint inside its limits (by FK).
+    pub success: bool,
+    /// Position error per end-effector (robot unit).
+    pub position_error: Vec<f64>,
+    /// Orientation error per end-effector (rad; 0 for position-only targets).
+    pub orientation_error: Vec<f64>,
+    /// Swarm iterations (summed over restarts).
+    pub iterations: usize,
+    /// Iteration of the last improvement of the swarm's global best (last run).
+    pub last_improvement: usize,
+    /// LM iterations (summed).
+    pub refine_iterations: usize,
+    /// Fitness evaluations of the swarm plus FK/Jacobian evaluations of LM.
+    pub evaluations: u64,
+    /// Wall time in microseconds.
+    pub time_us: f64,
+    /// Why the solve stopped: `goal_reached`, `max_iterations`, `max_evaluations`, `timeout`,
+    /// `attempts_exhausted`, ...
+    pub stop: String,
+    /// Algorithm used.
+    pub algorithm: String,
+    /// The seed.
+    pub seed: u64,
+    /// Distinct solutions when more than one was asked for (sorted; see `docs/solve.md`).
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    pub solutions: Vec<Solution>,
+}
+
+/// A checked solver configuration, ready to solve any number of goals (from many threads).
+#[derive(Debug, Clone)]
+pub struct Solver {
+    cfg: SolverConfig,
+    refine: ValidRefineConfig,
+}
+
+fn stop_name(s: StopReason) -> String {
+    match serde_json::to_value(s) {
+        Ok(serde_json::Value::String(x)) => x,
+        _ => format!("{s:?}"),
+    }
+}
+
+impl Solver {
+    /// Checks the configuration.
+    pub fn new(cfg: SolverConfig) -> Result<Solver> {
+        if !algorithm_names().contains(&cfg.algorithm) {
+            return Err(Error::InvalidConfig(format!(
+                "unknown algorithm `{}`; valid names are: {}",
+                cfg.algorithm,
+                algorithm_names().join(", ")
+            )));
+        }
+        cfg.swarm.check()?;
+        cfg.tolerances.check()?;
+        if let Some(t) = cfg.timeout_ms {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(Error::InvalidConfig(format!("timeout_ms must be positive, got {t}")));
+            }
+        }
+        if cfg.lm_restarts == 0 || cfg.hybrid.max_attempts == 0 || cfg.hybrid.polish_every == 0 {
+            return Err(Error::InvalidConfig(
+                "lm_restarts, hybrid.max_attempts and hybrid.polish_every must be at least 1".into(),
+            ));
+        }
+        let mut r = cfg.refine.clone();
+        r.orientation_tolerance = cfg.tolerances.orientation_rad;
+        let refine = r.check()?;
+        Ok(Solver { cfg, refine })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SolverConfig {
+        &self.cfg
+    }
+
+    fn refine_for(&self, robot: &Robot) -> Result<ValidRefineConfig> {
+        let mut r = self.refine.config().clone();
+        r.position_tolerance = Some(self.cfg.tolerances.position_in(robot.unit()));
+        r.check()
+    }
+
+    fn deadline(&self, start: Instant) -> Option<Instant> {
+        self.cfg.timeout_ms.map(|ms| start + Duration::from_secs_f64(ms * 1e-3))
+    }
+
+    /// Solves `goal` for `robot` from `seed`.
+    pub fn solve(&self, robot: &Robot, goal: &Goal, seed: u64) -> Result<SolveReport> {
+        self.solve_observed(robot, goal, seed, &mut NoObserver)
+    }
+
+    /// [`Solver::solve`] with an observer of the swarm iterations (swarm algorithms only).
+    pub fn solve_observed<Ob: Observer>(
+        &self,
+        robot: &Robot,
+        goal: &Goal,
+        seed: u64,
+        observer: &mut Ob,
+    ) -> Result<SolveReport> {
+        let start = Instant::now();
+        goal.check(robot)?;
+        if let Some(near) = &self.cfg.near {
+            robot.check_joints(near, false)?;
+        }
+        let obj = PoseObjective::new(robot, goal.clone(), self.cfg.lambda_m_per_rad, self.cfg.tolerances)?;
+        let mut ws = obj.workspace();
+        let mut rep = match self.cfg.algorithm.as_str() {
+            "hybrid" => self.hybrid(&obj, &mut ws, seed, start)?,
+            "lm" => self.lm(&obj, &mut ws, seed, start)?,
+            _ => {
+                let mut sc = self.cfg.swarm.clone();
+                if let Some(d) = self.deadline(start) {
+                    sc.max_time_ms = Some(remaining_ms(d));
+                }
+                let swarm = Swarm::new(sc.check()?);
+                let out = swarm.run_with_workspace(&obj, &mut ws, seed, observer, &mut NoPolish)?;
+                let mut rep = self.report_from(&obj, &mut ws, &out.best, seed);
+                absorb(&mut rep, &out);
+                rep.stop = stop_name(out.stop);
+                rep
+            }
+        };
+        if self.cfg.solutions != 1 {
+            rep.solutions = self.more_solutions(&obj, &mut ws, &rep, seed, start)?;
+        }
+        rep.time_us = start.elapsed().as_secs_f64() * 1e6;
+        Ok(rep)
+    }
+
+    fn report_from(&self, obj: &PoseObjective<'_>, ws: &mut PoseWorkspace, q: &[f64], seed: u64) -> SolveReport {
+        let pr = obj.report(ws, q);
+        SolveReport {
+            joints: q.to_vec(),
+            success: pr.success,
+            position_error: pr.position_error,
+            orientation_error: pr.orientation_error,
+            iterations: 0,
+            last_improvement: 0,
+            refine_iterations: 0,
+            evaluations: 0,
+            time_us: 0.0,
+            stop: String::new(),
+            algorithm: self.cfg.algorithm.clone(),
+            seed,
+            solutions: Vec::new(),
+        }
+    }
+
+    fn start_point(&self, robot: &Robot) -> Vec<f64> {
+        self.cfg.near.clone().unwrap_or_else(|| robot.middle())
+    }
+
+    fn lm(&self, obj: &PoseObjective<'_>, ws: &mut PoseWorkspace, seed: u64, start: Instant) -> Result<SolveReport> {
+        let robot = obj.robot();
+        let rc = self.refine_for(robot)?;
+        let budget = crate::refine::LmBudget {
+            max_attempts: self.cfg.lm_restarts,
+            time_limit: self.deadline(start).map(|d| d.saturating_duration_since(Instant::now())),
+        };
+        let q0 = self.start_point(robot);
+        let r = crate::refine::solve_lm(robot, obj.goal(), Some(&q0), &rc, seed, &budget)?;
+        let mut rep = self.report_from(obj, ws, &r.q, seed);
+        rep.refine_iterations = r.iterations;
+        rep.evaluations = r.iterations as u64;
+        rep.stop = match (rep.success, r.stop) {
+            (true, _) => "goal_reached".into(),
+            (false, crate::refine::LmStop::TimeLimit) => "timeout".into(),
+            (false, _) => "attempts_exhausted".into(),
+        };
+        Ok(rep)
+    }
+
+    fn hybrid(&self, obj: &PoseObjective<'_>, ws: &mut PoseWorkspace, seed: u64, start: Instant) -> Result<SolveReport> {
+        let robot = obj.robot();
+        let rc = self.refine_for(robot)?;
+        let deadline = self.deadline(start);
+        let mut polish = LmPolish {
+            robot,
+            goal: obj.goal(),
+            cfg: rc,
+            ws: RefineWorkspace::new(robot),
+            every: self.cfg.hybrid.polish_every,
+            deadline,
+            iterations: 0,
+        };
+        // 1. LM from the start point.
+        let mut q = self.start_point(robot);
+        polish.run(&mut q)?;
+        let mut rep = self.report_from(obj, ws, &q, seed);
+        let mut best_f = fitness(obj, ws, &q);
+        rep.stop = "goal_reached".into();
+        // 2. Memetic swarm restarts.
+        let mut attempt = 0;
+        while !rep.success {
+            if attempt >= self.cfg.hybrid.max_attempts {
+                rep.stop = "attempts_exhausted".into();
+                break;
+            }
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                rep.stop = "timeout".into();
+                break;
+            }
+            let mut sc = self.cfg.swarm.clone();
+            if let Some(d) = deadline {
+                sc.max_time_ms = Some(remaining_ms(d));
+            }
+            let swarm = Swarm::new(sc.check()?);
+            let s = crate::seed::derive(seed, attempt as u64);
+            let out = swarm.run_with_workspace(obj, ws, s, &mut NoObserver, &mut polish)?;
+            attempt += 1;
+            let f = out.best_fitness;
+            let cand = self.report_from(obj, ws, &out.best, seed);
+            let (iters, evals) = (rep.iterations, rep.evaluations);
+            if cand.success || f < best_f {
+                best_f = f;
+                rep = cand;
+            }
+            rep.iterations = iters;
+            rep.evaluations = evals;
+            absorb(&mut rep, &out);
+            if rep.success {
+                rep.stop = "goal_reached".into();
+            }
+        }
+        rep.refine_iterations = polish.iterations;
+        rep.evaluations += polish.iterations as u64;
+        Ok(rep)
+    }
+
+    fn more_solutions(
+        &self,
+        obj: &PoseObjective<'_>,
+        ws: &mut PoseWorkspace,
+        first: &SolveReport,
+        seed: u64,
+        start: Instant,
+    ) -> Result<Vec<Solution>> {
+        let robot = obj.robot();
+        let rc = self.refine_for(robot)?;
+        let cfg = crate::solutions::SolutionsConfig {
+            max_solutions: if self.cfg.solutions == 0 { None } else { Some(self.cfg.solutions) },
+            near: self.cfg.near.clone(),
+            time_limit: self.deadline(start).map(|d| d.saturating_duration_since(Instant::now())),
+            ..Default::default()
+        };
+        let mut seeds = Vec::new();
+        if first.success {
+            seeds.push(first.joints.clone());
+        }
+        let found = crate::solutions::find_solutions(robot, obj.goal(), &rc, &cfg, &seeds, seed)?;
+        Ok(found
+            .into_iter()
+            .map(|q| {
+                let pr = obj.report(ws, &q);
+                Solution {
+                    joints: q,
+                    position_error: pr.position_error,
+                    orientation_error: pr.orientation_error,
+                }
+            })
+            .collect())
+    }
+}
+
+fn remaining_ms(d: Instant) -> u64 {
+    (d.saturating_duration_since(Instant::now()).as_millis() as u64).max(1)
+}
+
+fn fitness(obj: &PoseObjective<'_>, ws: &mut PoseWorkspace, q: &[f64]) -> f64 {
+    let mut f = [0.0];
+    obj.evaluate(ws, q, &mut f);
+    f[0]
+}
+
+fn absorb(rep: &mut SolveReport, out: &SwarmOutcome) {
+    rep.iterations += out.iterations;
+    rep.last_improvement = out.last_improvement;
+    rep.evaluations += out.evaluations;
+}
+
+/// The memetic step: LM on the swarm's global best.
+struct LmPolish<'a> {
+    robot: &'a Robot,
+    goal: &'a Goal,
+    cfg: ValidRefineConfig,
+    ws: RefineWorkspace,
+    every: usize,
+    deadline: Option<Instant>,
+    iterations: usize,
+}
+
+impl LmPolish<'_> {
+    fn run(&mut self, q: &mut [f64]) -> Result<bool> {
+        let out = refine_checked(self.robot, self.goal, q, &self.cfg, &mut self.ws, self.deadline)?;
+        self.iterations += out.iterations;
+        Ok(out.converged)
+    }
+}
+
+impl<'o> Polish<PoseObjective<'o>> for LmPolish<'_> {
+    fn every(&self) -> Option<usize> {
+        Some(self.every)
+    }
+
+    fn polish(&mut self, obj: &PoseObjective<'o>, ws: &mut PoseWorkspace, x: &mut [f64]) -> f64 {
+        match self.run(x) {
+            Ok(_) => fitness(obj, ws, x),
+            Err(_) => f64::INFINITY,
+        }
+    }
+}
