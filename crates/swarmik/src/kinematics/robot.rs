@@ -98,6 +98,26 @@ impl FixedTransform {
     }
 }
 
+/// Whether every parameter of a fixed transform is finite.
+fn fixed_is_finite(t: &FixedTransform) -> bool {
+    match t {
+        FixedTransform::Identity => true,
+        FixedTransform::TransXRotX { a, ca, sa } => {
+            a.is_finite() && ca.is_finite() && sa.is_finite()
+        }
+        FixedTransform::General(g) => g.is_finite(),
+    }
+}
+
+/// The translation length of a fixed transform (its contribution to [`Robot::reach`]).
+fn fixed_length(t: &FixedTransform) -> f64 {
+    match t {
+        FixedTransform::Identity => 0.0,
+        FixedTransform::TransXRotX { a, .. } => a.abs(),
+        FixedTransform::General(g) => (g.p[0].powi(2) + g.p[1].powi(2) + g.p[2].powi(2)).sqrt(),
+    }
+}
+
 /// What moves in a segment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Motion {
@@ -313,6 +333,9 @@ impl Robot {
                 return bad(format!("duplicate joint name `{}`", j.name));
             }
         }
+        if !base.is_finite() {
+            return bad("the base transform is not finite".into());
+        }
         let mut segment_of_joint = vec![usize::MAX; joints.len()];
         for (i, s) in segments.iter().enumerate() {
             if let Some(p) = s.parent {
@@ -323,7 +346,11 @@ impl Robot {
                     ));
                 }
             }
-            if !base.is_finite() || ![s.theta, s.d].iter().all(|v| v.is_finite()) {
+            if !(s.theta.is_finite()
+                && s.d.is_finite()
+                && fixed_is_finite(&s.pre)
+                && fixed_is_finite(&s.post))
+            {
                 return bad(format!("segment `{}` has a non-finite parameter", s.name));
             }
             if let Some(j) = s.motion.joint() {
@@ -386,14 +413,7 @@ impl Robot {
         let reach = segments
             .iter()
             .map(|s| {
-                let a = match (s.pre, s.post) {
-                    (FixedTransform::TransXRotX { a, .. }, _)
-                    | (_, FixedTransform::TransXRotX { a, .. }) => a.abs(),
-                    (FixedTransform::General(g), _) | (_, FixedTransform::General(g)) => {
-                        (g.p[0].powi(2) + g.p[1].powi(2) + g.p[2].powi(2)).sqrt()
-                    }
-                    _ => 0.0,
-                };
+                let a = fixed_length(&s.pre) + fixed_length(&s.post);
                 let d_range = match s.motion {
                     Motion::Prismatic(j) => joints[j].lower.abs().max(joints[j].upper.abs()),
                     _ => 0.0,
