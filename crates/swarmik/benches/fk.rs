@@ -9,6 +9,9 @@
 //! `Rz(θ)·Tz(d)·Tx(a)·Rx(α)` as four `Matrix4<f64>` (sin/cos of θ from libm, of α precomputed)
 //! and multiplies them out with 4×4 products.
 
+// `criterion_group!` generates undocumented functions.
+#![allow(missing_docs)]
+
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use nalgebra::Matrix4;
 use rand::{Rng, SeedableRng};

@@ -4,6 +4,9 @@
 //!
 //! Run: `cargo test -p swarmik --test kinematics_fk`
 
+// Tests panic on failure by design.
+#![allow(clippy::unwrap_used)]
+
 mod kinematics_common;
 
 use kinematics_common::*;

@@ -6,6 +6,9 @@
 //!
 //! Run: `cargo test -p swarmik --test kinematics_jacobian`
 
+// Tests panic on failure by design.
+#![allow(clippy::unwrap_used)]
+
 mod kinematics_common;
 
 use kinematics_common::random_joints;

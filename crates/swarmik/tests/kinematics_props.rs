@@ -4,6 +4,9 @@
 //!
 //! Run: `cargo test -p swarmik --test kinematics_props`
 
+// Tests panic on failure by design.
+#![allow(clippy::unwrap_used)]
+
 mod kinematics_common;
 
 use kinematics_common::*;

@@ -3,6 +3,9 @@
 //!
 //! Run: `cargo test -p swarmik --test robot_files`
 
+// Tests panic on failure by design.
+#![allow(clippy::unwrap_used)]
+
 use swarmik::kinematics::{EndEffectorSpec, Joint, JointKind, LengthUnit, Motion, Segment};
 use swarmik::robots::{self, RobotFile, BUILTIN};
 use swarmik::{Error, Frame, Robot};

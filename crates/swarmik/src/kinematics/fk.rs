@@ -32,7 +32,7 @@ impl Robot {
             frames[i] = s.after_joint(&jf, q);
         }
         for (o, e) in out.iter_mut().zip(self.end_effectors()) {
-            *o = frames[e.segment].compose(&e.tool);
+            *o = with_tool(&frames[e.segment], &e.tool);
         }
     }
 
@@ -89,6 +89,16 @@ impl Robot {
     }
 }
 
+/// `f · tool`, skipping the product when the tool is the identity (the usual case).
+#[inline(always)]
+fn with_tool(f: &Frame, tool: &Frame) -> Frame {
+    if *tool == Frame::IDENTITY {
+        *f
+    } else {
+        f.compose(tool)
+    }
+}
+
 /// Scratch space for [`Robot::fk_into`] and [`Robot::jacobian_into`]: one frame per segment.
 #[derive(Debug, Clone)]
 pub struct FkWorkspace {
@@ -128,6 +138,7 @@ impl FrameLanes {
         }
     }
 
+    #[inline(always)]
     fn lane(&self, l: usize) -> Frame {
         let c = |v: &[L; 3]| [v[0][l], v[1][l], v[2][l]];
         Frame {
@@ -138,6 +149,7 @@ impl FrameLanes {
         }
     }
 
+    /// `self · Rz(θ)·Tz(d)` per lane; the same operations as [`Frame::rot_z_trans_z`].
     #[inline(always)]
     fn rot_z_trans_z(&mut self, c: &L, s: &L, d: &L) {
         for row in 0..3 {
@@ -152,6 +164,22 @@ impl FrameLanes {
         }
     }
 
+    /// `self · Rz(θ)·Tz(d)` with the same θ and d in every lane.
+    #[inline(always)]
+    fn rot_z_trans_z_const(&mut self, c: f64, s: f64, d: f64) {
+        for row in 0..3 {
+            for l in 0..LANES {
+                let x = self.r[0][row][l];
+                let y = self.r[1][row][l];
+                let z = self.r[2][row][l];
+                self.r[0][row][l] = c * x + s * y;
+                self.r[1][row][l] = c * y - s * x;
+                self.p[row][l] += d * z;
+            }
+        }
+    }
+
+    /// `self · t`; the same operations as [`FixedTransform::apply`].
     #[inline(always)]
     fn apply_fixed(&mut self, t: &FixedTransform) {
         match *t {
@@ -189,9 +217,18 @@ impl FrameLanes {
 
 /// Batch forward kinematics: many joint vectors per call, [`LANES`] at a time in a
 /// structure-of-arrays layout the compiler vectorises. Allocation-free after construction.
+///
+/// It performs exactly the floating-point operations of [`Robot::fk_into`], so both give the
+/// same bits.
 #[derive(Debug, Clone)]
 pub struct BatchFk {
+    /// Lane frames of the segments some later segment or an end-effector reads.
     frames: Vec<FrameLanes>,
+    /// `keep[i]`: segment `i`'s frame is read by an end-effector or by a child other than
+    /// segment `i + 1` (which takes it straight from the running frame).
+    keep: Vec<bool>,
+    /// Whether end-effector `k` has an identity tool.
+    plain_tool: Vec<bool>,
     base: FrameLanes,
     dof: usize,
 }
@@ -200,8 +237,26 @@ impl BatchFk {
     /// Scratch space for `robot`.
     pub fn new(robot: &Robot) -> BatchFk {
         let base = FrameLanes::splat(robot.base());
+        let n = robot.segments().len();
+        let mut keep = vec![false; n];
+        for (i, s) in robot.segments().iter().enumerate() {
+            if let Some(p) = s.parent {
+                if p + 1 != i {
+                    keep[p] = true;
+                }
+            }
+        }
+        for e in robot.end_effectors() {
+            keep[e.segment] = true;
+        }
         BatchFk {
-            frames: vec![base; robot.segments().len()],
+            frames: vec![base; n],
+            keep,
+            plain_tool: robot
+                .end_effectors()
+                .iter()
+                .map(|e| e.tool == Frame::IDENTITY)
+                .collect(),
             base,
             dof: robot.dof(),
         }
@@ -209,9 +264,14 @@ impl BatchFk {
 
     /// Evaluates `qs.len() / dof` joint vectors stored one after another (particle-major),
     /// writing `n_ee` frames per joint vector into `out` (joint vector `i`'s end-effector `k`
-    /// at `out[i·n_ee + k]`). Panics if `out` is too short (a programming error, not a user one).
+    /// at `out[i·n_ee + k]`). Panics if `out` is too short or `robot` is not the robot this
+    /// `BatchFk` was made for (programming errors, not user ones).
     pub fn eval(&mut self, robot: &Robot, qs: &[f64], out: &mut [Frame]) {
         let dof = self.dof;
+        assert!(
+            robot.dof() == dof && robot.segments().len() == self.frames.len(),
+            "BatchFk::eval: a different robot than the one given to BatchFk::new"
+        );
         let n = qs.len() / dof;
         let ne = robot.end_effectors().len();
         assert!(out.len() >= n * ne, "BatchFk::eval: output too short");
@@ -221,8 +281,15 @@ impl BatchFk {
             self.eval_chunk(robot, &qs[start * dof..(start + m) * dof], m);
             for (k, e) in robot.end_effectors().iter().enumerate() {
                 let f = &self.frames[e.segment];
-                for l in 0..m {
-                    out[(start + l) * ne + k] = f.lane(l).compose(&e.tool);
+                let o = &mut out[start * ne..(start + m) * ne];
+                if self.plain_tool[k] {
+                    for l in 0..m {
+                        o[l * ne + k] = f.lane(l);
+                    }
+                } else {
+                    for l in 0..m {
+                        o[l * ne + k] = f.lane(l).compose(&e.tool);
+                    }
                 }
             }
             start += m;
@@ -231,35 +298,47 @@ impl BatchFk {
 
     fn eval_chunk(&mut self, robot: &Robot, qs: &[f64], m: usize) {
         let dof = self.dof;
+        let mut cur = self.base;
+        // The segment whose frame `cur` holds.
+        let mut held: Option<usize> = None;
         for (i, s) in robot.segments().iter().enumerate() {
-            let mut f = match s.parent {
-                Some(p) => self.frames[p],
-                None => self.base,
-            };
-            f.apply_fixed(&s.pre);
+            if s.parent != held {
+                cur = match s.parent {
+                    Some(p) => self.frames[p],
+                    None => self.base,
+                };
+            }
+            cur.apply_fixed(&s.pre);
             let (c0, s0) = s.cs0();
-            let mut c = [c0; LANES];
-            let mut sn = [s0; LANES];
-            let mut d = [s.d; LANES];
             match s.motion {
-                Motion::Fixed => {}
+                Motion::Fixed => cur.rot_z_trans_z_const(c0, s0, s.d),
                 Motion::Revolute(j) => {
+                    let mut q = [0.0; LANES];
+                    for (l, ql) in q.iter_mut().enumerate().take(m) {
+                        *ql = qs[l * dof + j];
+                    }
+                    let mut c = [0.0; LANES];
+                    let mut sn = [0.0; LANES];
                     for l in 0..LANES {
-                        let q = if l < m { qs[l * dof + j] } else { 0.0 };
-                        let (ss, cc) = sin_cos(s.theta + q);
+                        let (ss, cc) = sin_cos(s.theta + q[l]);
                         c[l] = cc;
                         sn[l] = ss;
                     }
+                    cur.rot_z_trans_z(&c, &sn, &[s.d; LANES]);
                 }
                 Motion::Prismatic(j) => {
+                    let mut d = [s.d; LANES];
                     for (l, dl) in d.iter_mut().enumerate().take(m) {
                         *dl += qs[l * dof + j];
                     }
+                    cur.rot_z_trans_z(&[c0; LANES], &[s0; LANES], &d);
                 }
             }
-            f.rot_z_trans_z(&c, &sn, &d);
-            f.apply_fixed(&s.post);
-            self.frames[i] = f;
+            cur.apply_fixed(&s.post);
+            if self.keep[i] {
+                self.frames[i] = cur;
+            }
+            held = Some(i);
         }
     }
 }

@@ -1,17 +1,26 @@
 //! A portable, branch-free `sin`/`cos` pair for joint angles.
 //!
-//! Forward kinematics spends most of its time in `sin` and `cos` of the joint angles. The
+//! Forward kinematics spends much of its time in `sin` and `cos` of the joint angles. The
 //! platform `libm` is accurate but opaque to the vectoriser and may differ between
 //! platforms. This version reduces the angle by π/2 (Cody–Waite, two-part constant, exact for
 //! the small quadrant counts of joint angles) and evaluates the Cephes minimax polynomials on
-//! [−π/4, π/4]. It uses only IEEE-754 `+ − ×` and rounding, so it is deterministic on every
-//! platform, and it is written so that a loop over lanes vectorises. The error is within
-//! 2 ulp of the true value for |x| < 1e5 (tested against `f64::sin_cos`).
+//! [−π/4, π/4]. It uses only IEEE-754 `+ − ×` and bit operations — the quadrant count is
+//! rounded with the `1.5·2⁵²` trick and read from the mantissa bits, the quadrant fix-up is
+//! done with masks and sign-bit flips — so it is deterministic on every platform, has no
+//! branch and no call, and a loop over lanes vectorises on baseline x86-64 (SSE2). The error
+//! is within 2 ulp of the true value for |x| < 1e5 (tested against `f64::sin_cos`). Non-finite
+//! input gives NaN.
+
+// The constants keep the digits they are published with (fdlibm, Cephes).
+#![allow(clippy::excessive_precision)]
 
 const FRAC_2_PI: f64 = std::f64::consts::FRAC_2_PI;
 // π/2 split into a 33-bit head and a tail (fdlibm's pio2_1, pio2_1t).
 const PIO2_HI: f64 = 1.570_796_326_734_125_614_17;
 const PIO2_LO: f64 = 6.077_100_506_506_192_249_32e-11;
+/// `1.5·2⁵²`: adding it rounds to an integer (ties to even) for |y| < 2⁵¹ and leaves that
+/// integer in the low mantissa bits.
+const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
 const S: [f64; 6] = [
     1.589_623_015_765_465_680_60e-10,
@@ -33,22 +42,27 @@ const C: [f64; 6] = [
 /// Returns `(sin x, cos x)`.
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    let k = (x * FRAC_2_PI).round();
+    let y = x * FRAC_2_PI + ROUND_MAGIC;
+    let k = y - ROUND_MAGIC;
+    // The low bits of y's mantissa are k mod 2^51 (two's complement), so n & 3 = k mod 4.
+    let n = y.to_bits();
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
     let z = r * r;
     let ps = ((((S[0] * z + S[1]) * z + S[2]) * z + S[3]) * z + S[4]) * z + S[5];
     let s = r + r * z * ps;
     let pc = ((((C[0] * z + C[1]) * z + C[2]) * z + C[3]) * z + C[4]) * z + C[5];
     let c = 1.0 - 0.5 * z + z * z * pc;
-    // Quadrant: (sin, cos) of x = k·π/2 + r.
-    let q = (k as i64) & 3;
-    let swap = q & 1 == 1;
-    let (ss, cc) = if swap { (c, s) } else { (s, c) };
-    let sin_neg = q >= 2;
-    let cos_neg = q == 1 || q == 2;
+    // x = k·π/2 + r: quadrant q = k mod 4 gives
+    //   q = 0: ( s,  c)   q = 1: ( c, −s)   q = 2: (−s, −c)   q = 3: (−c,  s).
+    let swap = 0u64.wrapping_sub(n & 1); // all ones for odd q
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let sin_mag = (sb & !swap) | (cb & swap);
+    let cos_mag = (cb & !swap) | (sb & swap);
+    let sin_sign = (n & 2) << 62; // q = 2, 3
+    let cos_sign = (n.wrapping_add(1) & 2) << 62; // q = 1, 2
     (
-        if sin_neg { -ss } else { ss },
-        if cos_neg { -cc } else { cc },
+        f64::from_bits(sin_mag ^ sin_sign),
+        f64::from_bits(cos_mag ^ cos_sign),
     )
 }
 
@@ -74,6 +88,34 @@ mod tests {
             worst = worst.max((c - c0).abs() / f64::EPSILON);
         }
         assert!(worst <= 2.0, "worst absolute error {worst} eps");
+    }
+
+    #[test]
+    fn quadrants_and_signs_are_right() {
+        // Points in every quadrant, on both sides of each boundary, positive and negative.
+        for k in -12i32..=12 {
+            for t in [-0.785, -0.3, -1e-9, 0.0, 1e-9, 0.3, 0.785] {
+                let x = f64::from(k) * std::f64::consts::FRAC_PI_2 + t;
+                let (s, c) = sin_cos(x);
+                let (s0, c0) = x.sin_cos();
+                assert!(
+                    (s - s0).abs() <= 2.0 * f64::EPSILON,
+                    "sin({x}) = {s}, libm {s0}"
+                );
+                assert!(
+                    (c - c0).abs() <= 2.0 * f64::EPSILON,
+                    "cos({x}) = {c}, libm {c0}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn non_finite_input_gives_nan() {
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let (s, c) = sin_cos(x);
+            assert!(s.is_nan() && c.is_nan(), "sin_cos({x}) = ({s}, {c})");
+        }
     }
 
     #[test]
