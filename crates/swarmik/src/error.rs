@@ -76,6 +76,9 @@ pub enum Error {
     /// A solver or experiment configuration value that is out of range.
     #[error("invalid configuration: {0}")]
     InvalidConfig(String),
+    /// An objective whose box cannot be searched (zero dimension, bad or missing bounds).
+    #[error("invalid objective: {0}")]
+    InvalidObjective(String),
 }
 
 /// Shorthand for `Result<T, swarmik::Error>`.

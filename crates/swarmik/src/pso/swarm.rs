@@ -1,0 +1,600 @@
+//! The swarm loop (spec §3): global-best topology, synchronous update, per-dimension random
+//! coefficients, velocity clamp, boundary handling, optional MuPSO mutation and polish hook.
+//!
+//! One run is single-threaded and draws every random number from one `ChaCha8Rng` seeded with
+//! the run's `u64` seed, so a run gives the same bits whatever else runs beside it; callers run
+//! many seeds in parallel. All buffers are allocated before the first iteration: the loop itself
+//! does not allocate (checked by `tests/pso_alloc.rs`).
+
+use std::time::{Duration, Instant};
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::config::{BoundaryMode, SwarmConfig, ValidSwarmConfig};
+use super::mutation::{standard_normal, MutationConfig, StagnationDetector};
+use super::objective::Objective;
+use super::observer::{IterationState, NoObserver, Observer};
+use super::polish::{NoPolish, Polish};
+use crate::error::{Error, Result};
+
+/// Why a run stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// `Objective::goal_reached` held for the best point (and `stop_on_goal` was set, or the
+    /// final polish reached it).
+    GoalReached,
+    /// The best fitness fell to `target_fitness`.
+    TargetFitness,
+    /// `T` iterations ran.
+    MaxIterations,
+    /// Another iteration would have exceeded `max_evaluations`.
+    MaxEvaluations,
+    /// `max_time_ms` elapsed.
+    Timeout,
+}
+
+/// The result of one run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SwarmOutcome {
+    /// The best point found.
+    pub best: Vec<f64>,
+    /// Its fitness (with the penalty in [`BoundaryMode::Penalty`]).
+    pub best_fitness: f64,
+    /// Iterations completed (0 if the initial swarm already met the goal).
+    pub iterations: usize,
+    /// Iteration of the last improvement of the global best (0 = initial swarm).
+    pub last_improvement: usize,
+    /// Iteration at which `Objective::goal_reached` first held.
+    pub goal_iteration: Option<usize>,
+    /// Fitness evaluations spent by the swarm (initialisation, iterations, mutation trials).
+    pub evaluations: u64,
+    /// Why the run stopped.
+    pub stop: StopReason,
+    /// Wall time of the run.
+    pub elapsed: Duration,
+    /// Number of mutation events.
+    pub mutations: usize,
+}
+
+/// The swarm optimiser: a checked configuration, reusable for any number of runs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Swarm {
+    config: SwarmConfig,
+}
+
+/// Minimises `obj` with the default configuration (SPSO, 40 particles, T = 3000).
+pub fn run_simple<O: Objective>(obj: &O, seed: u64) -> Result<SwarmOutcome> {
+    let swarm = Swarm::new(SwarmConfig::default().check()?);
+    swarm.run(obj, seed, &mut NoObserver, &mut NoPolish)
+}
+
+/// Checks that the objective's box is usable: `dim ≥ 1`, `dim` finite bounds each side,
+/// `lower ≤ upper`.
+pub fn check_box<O: Objective>(obj: &O) -> Result<()> {
+    let d = obj.dim();
+    let (lo, hi) = (obj.lower(), obj.upper());
+    if d == 0 {
+        return Err(Error::InvalidObjective("dimension is 0".into()));
+    }
+    if lo.len() != d || hi.len() != d {
+        return Err(Error::InvalidObjective(format!(
+            "dimension {d} but {} lower and {} upper bounds",
+            lo.len(),
+            hi.len()
+        )));
+    }
+    for j in 0..d {
+        if !(lo[j].is_finite() && hi[j].is_finite() && lo[j] <= hi[j]) {
+            return Err(Error::InvalidObjective(format!(
+                "bounds of variable {j} are [{}, {}]; need finite lower <= upper",
+                lo[j], hi[j]
+            )));
+        }
+    }
+    Ok(())
+}
+
+impl Swarm {
+    /// A swarm with this configuration.
+    pub fn new(config: ValidSwarmConfig) -> Self {
+        Self {
+            config: config.into_inner(),
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SwarmConfig {
+        &self.config
+    }
+
+    /// One run from `seed`, with a fresh workspace.
+    pub fn run<O, Ob, P>(
+        &self,
+        obj: &O,
+        seed: u64,
+        observer: &mut Ob,
+        polish: &mut P,
+    ) -> Result<SwarmOutcome>
+    where
+        O: Objective,
+        Ob: Observer,
+        P: Polish<O>,
+    {
+        check_box(obj)?;
+        let mut ws = obj.workspace();
+        self.run_with_workspace(obj, &mut ws, seed, observer, polish)
+    }
+
+    /// One run from `seed`, reusing a workspace (e.g. one per thread).
+    pub fn run_with_workspace<O, Ob, P>(
+        &self,
+        obj: &O,
+        ws: &mut O::Workspace,
+        seed: u64,
+        observer: &mut Ob,
+        polish: &mut P,
+    ) -> Result<SwarmOutcome>
+    where
+        O: Objective,
+        Ob: Observer,
+        P: Polish<O>,
+    {
+        check_box(obj)?;
+        let start = Instant::now();
+        let cfg = &self.config;
+        let mut run = Run::new(cfg, obj, ws, seed);
+        let want_div = observer.wants_diversity()
+            || cfg.mutation.as_ref().is_some_and(|m| m.min_diversity > 0.0);
+        let big_t = cfg.iterations;
+        let deadline = cfg.max_time();
+        let polish_every = polish.every().filter(|&k| k > 0);
+
+        run.initialise();
+        let (w, c1, c2) = cfg.schedule.at(0.0);
+        let diversity = want_div.then(|| run.diversity());
+        run.observe(observer, diversity, w, c1, c2, false);
+        let mut stop = run.stop_now();
+
+        while stop.is_none() {
+            if run.t >= big_t {
+                stop = Some(StopReason::MaxIterations);
+                break;
+            }
+            if let Some(me) = cfg.max_evaluations {
+                if run.evaluations + run.n as u64 > me {
+                    stop = Some(StopReason::MaxEvaluations);
+                    break;
+                }
+            }
+            if let Some(dl) = deadline {
+                if start.elapsed() >= dl {
+                    stop = Some(StopReason::Timeout);
+                    break;
+                }
+            }
+            run.t += 1;
+            let tau = run.t as f64 / big_t as f64;
+            let (w, c1, c2) = cfg.schedule.at(tau);
+            run.step(w, c1, c2);
+            let diversity = want_div.then(|| run.diversity());
+            let mut mutated = false;
+            if let Some(m) = &cfg.mutation {
+                run.stagnation
+                    .record(run.gbest_f, m.min_relative_improvement);
+                if run.stagnation.stagnated(m, diversity) {
+                    run.mutate(m, tau);
+                    mutated = true;
+                }
+            }
+            if polish_every.is_some_and(|k| run.t % k == 0) {
+                run.polish(polish);
+            }
+            run.observe(observer, diversity, w, c1, c2, mutated);
+            stop = run.stop_now();
+        }
+        let mut stop = stop.unwrap_or(StopReason::MaxIterations);
+        if stop != StopReason::GoalReached && polish.at_end() {
+            let had_goal = run.goal_iteration.is_some();
+            run.polish(polish);
+            if cfg.stop_on_goal && !had_goal && run.goal_iteration.is_some() {
+                stop = StopReason::GoalReached;
+            }
+        }
+        Ok(SwarmOutcome {
+            best: run.gbest.clone(),
+            best_fitness: run.gbest_f,
+            iterations: run.t,
+            last_improvement: run.last_improvement,
+            goal_iteration: run.goal_iteration,
+            evaluations: run.evaluations,
+            stop,
+            elapsed: start.elapsed(),
+            mutations: run.mutations,
+        })
+    }
+}
+
+/// How the move step treats a coordinate leaving the search box.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Edge {
+    Clamp,
+    Reflect,
+    Resample,
+}
+
+/// The state of one run; every buffer is allocated in [`Run::new`].
+struct Run<'a, O: Objective> {
+    cfg: &'a SwarmConfig,
+    obj: &'a O,
+    ws: &'a mut O::Workspace,
+    rng: ChaCha8Rng,
+    n: usize,
+    d: usize,
+    edge: Edge,
+    penalty: Option<f64>,
+    /// The objective's box.
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    /// The search box (the objective's box, widened in penalty mode).
+    slo: Vec<f64>,
+    shi: Vec<f64>,
+    range: Vec<f64>,
+    vmax: Vec<f64>,
+    diagonal: f64,
+    /// Point-major `n × d` positions, velocities and personal bests.
+    x: Vec<f64>,
+    v: Vec<f64>,
+    pbest: Vec<f64>,
+    pbest_f: Vec<f64>,
+    f: Vec<f64>,
+    gbest: Vec<f64>,
+    gbest_f: f64,
+    /// The particle whose personal best is the global best, if any.
+    owner: Option<usize>,
+    scratch: Vec<f64>,
+    centroid: Vec<f64>,
+    order: Vec<usize>,
+    stagnation: StagnationDetector,
+    t: usize,
+    evaluations: u64,
+    last_improvement: usize,
+    goal_iteration: Option<usize>,
+    mutations: usize,
+}
+
+impl<'a, O: Objective> Run<'a, O> {
+    fn new(cfg: &'a SwarmConfig, obj: &'a O, ws: &'a mut O::Workspace, seed: u64) -> Self {
+        let n = cfg.swarm_size;
+        let d = obj.dim();
+        let lo = obj.lower().to_vec();
+        let hi = obj.upper().to_vec();
+        let range: Vec<f64> = lo.iter().zip(&hi).map(|(l, h)| h - l).collect();
+        let (edge, penalty, widen) = match cfg.boundary {
+            BoundaryMode::Clamp => (Edge::Clamp, None, 0.0),
+            BoundaryMode::Reflect => (Edge::Reflect, None, 0.0),
+            BoundaryMode::Resample => (Edge::Resample, None, 0.0),
+            BoundaryMode::Penalty { penalty, widen } => (Edge::Clamp, Some(penalty), widen),
+        };
+        let slo = lo.iter().zip(&range).map(|(l, r)| l - widen * r).collect();
+        let shi = hi.iter().zip(&range).map(|(h, r)| h + widen * r).collect();
+        let vmax = range.iter().map(|r| cfg.velocity_clamp * r).collect();
+        let diagonal = range.iter().map(|r| r * r).sum::<f64>().sqrt();
+        Self {
+            cfg,
+            obj,
+            ws,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            n,
+            d,
+            edge,
+            penalty,
+            lo,
+            hi,
+            slo,
+            shi,
+            range,
+            vmax,
+            diagonal,
+            x: vec![0.0; n * d],
+            v: vec![0.0; n * d],
+            pbest: vec![0.0; n * d],
+            pbest_f: vec![f64::INFINITY; n],
+            f: vec![f64::INFINITY; n],
+            gbest: vec![0.0; d],
+            gbest_f: f64::INFINITY,
+            owner: None,
+            scratch: vec![0.0; d],
+            centroid: vec![0.0; d],
+            order: (0..n).collect(),
+            stagnation: StagnationDetector::new(),
+            t: 0,
+            evaluations: 0,
+            last_improvement: 0,
+            goal_iteration: None,
+            mutations: 0,
+        }
+    }
+
+    /// `x ~ U(lo, hi)`, `v ~ U(−v_max, v_max)`, evaluate, set the bests.
+    fn initialise(&mut self) {
+        let d = self.d;
+        for i in 0..self.n {
+            for j in 0..d {
+                let k = i * d + j;
+                self.x[k] = self.lo[j] + self.range[j] * self.rng.random::<f64>();
+                self.v[k] = self.vmax[j] * (2.0 * self.rng.random::<f64>() - 1.0);
+            }
+        }
+        self.evaluate_swarm();
+        self.update_bests();
+        self.stagnation.reset(self.gbest_f);
+    }
+
+    /// The velocity and position update of every particle, then evaluation and best update.
+    fn step(&mut self, w: f64, c1: f64, c2: f64) {
+        let d = self.d;
+        for i in 0..self.n {
+            let row = i * d..(i + 1) * d;
+            let x = &mut self.x[row.clone()];
+            let v = &mut self.v[row.clone()];
+            let p = &self.pbest[row];
+            for j in 0..d {
+                let r1 = self.rng.random::<f64>();
+                let r2 = self.rng.random::<f64>();
+                let vmax = self.vmax[j];
+                let mut vj = w * v[j] + c1 * r1 * (p[j] - x[j]) + c2 * r2 * (self.gbest[j] - x[j]);
+                // max/min rather than clamp: a NaN velocity becomes ±v_max instead of panicking.
+                vj = vj.max(-vmax).min(vmax);
+                let mut xj = x[j] + vj;
+                let (lo, hi) = (self.slo[j], self.shi[j]);
+                if xj < lo || xj > hi {
+                    match self.edge {
+                        Edge::Clamp => {
+                            xj = if xj < lo { lo } else { hi };
+                            vj *= -0.5;
+                        }
+                        Edge::Reflect => {
+                            xj = if xj < lo {
+                                2.0 * lo - xj
+                            } else {
+                                2.0 * hi - xj
+                            };
+                            xj = xj.max(lo).min(hi);
+                            vj = -vj;
+                        }
+                        Edge::Resample => {
+                            xj = lo + (hi - lo) * self.rng.random::<f64>();
+                            vj = vmax * (2.0 * self.rng.random::<f64>() - 1.0);
+                        }
+                    }
+                }
+                // A NaN position (only from a NaN velocity) goes back into the box.
+                if xj.is_nan() {
+                    xj = lo;
+                }
+                x[j] = xj;
+                v[j] = vj;
+            }
+        }
+        self.evaluate_swarm();
+        if self.update_bests() {
+            self.improved();
+        }
+    }
+
+    /// Evaluates the whole swarm in one batch call, sanitises NaN and adds the penalty.
+    fn evaluate_swarm(&mut self) {
+        self.obj.evaluate(self.ws, &self.x, &mut self.f);
+        self.evaluations += self.n as u64;
+        for i in 0..self.n {
+            let xi = &self.x[i * self.d..(i + 1) * self.d];
+            self.f[i] = penalised(self.f[i], xi, &self.lo, &self.hi, self.penalty);
+        }
+    }
+
+    /// Synchronous personal- and global-best update; returns whether gbest improved.
+    fn update_bests(&mut self) -> bool {
+        let d = self.d;
+        let mut best = None;
+        let mut best_f = self.gbest_f;
+        for i in 0..self.n {
+            let fi = self.f[i];
+            if fi < self.pbest_f[i] {
+                self.pbest_f[i] = fi;
+                self.pbest[i * d..(i + 1) * d].copy_from_slice(&self.x[i * d..(i + 1) * d]);
+            }
+            if fi < best_f {
+                best_f = fi;
+                best = Some(i);
+            }
+        }
+        match best {
+            Some(i) => {
+                self.gbest_f = best_f;
+                self.gbest.copy_from_slice(&self.x[i * d..(i + 1) * d]);
+                self.owner = Some(i);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Bookkeeping after a gbest improvement: last improvement, goal test.
+    fn improved(&mut self) {
+        self.last_improvement = self.t;
+        if self.goal_iteration.is_none()
+            && inside(&self.gbest, &self.lo, &self.hi)
+            && self.obj.goal_reached(self.ws, &self.gbest, self.gbest_f)
+        {
+            self.goal_iteration = Some(self.t);
+        }
+    }
+
+    /// Accepts `scratch` (fitness `fs`) as the new gbest if better.
+    fn offer_scratch(&mut self, fs: f64) {
+        if fs < self.gbest_f {
+            self.gbest_f = fs;
+            self.gbest.copy_from_slice(&self.scratch);
+            if let Some(i) = self.owner {
+                if fs < self.pbest_f[i] {
+                    self.pbest_f[i] = fs;
+                    self.pbest[i * self.d..(i + 1) * self.d].copy_from_slice(&self.scratch);
+                }
+            }
+            self.improved();
+        }
+    }
+
+    /// Mean distance to the centroid divided by the box diagonal.
+    fn diversity(&mut self) -> f64 {
+        let (n, d) = (self.n, self.d);
+        self.centroid.fill(0.0);
+        for i in 0..n {
+            for (c, x) in self.centroid.iter_mut().zip(&self.x[i * d..(i + 1) * d]) {
+                *c += x;
+            }
+        }
+        for c in &mut self.centroid {
+            *c /= n as f64;
+        }
+        let mut sum = 0.0;
+        for i in 0..n {
+            let r2: f64 = self
+                .centroid
+                .iter()
+                .zip(&self.x[i * d..(i + 1) * d])
+                .map(|(c, x)| (x - c) * (x - c))
+                .sum();
+            sum += r2.sqrt();
+        }
+        if self.diagonal > 0.0 {
+            sum / n as f64 / self.diagonal
+        } else {
+            0.0
+        }
+    }
+
+    /// MuPSO step 2 and 3 (spec §5).
+    fn mutate(&mut self, m: &MutationConfig, tau: f64) {
+        let (n, d) = (self.n, self.d);
+        // Worst particles by personal best; ties broken by index, so the order is unique.
+        let pf = &self.pbest_f;
+        self.order
+            .sort_unstable_by(|&a, &b| pf[a].total_cmp(&pf[b]).then(a.cmp(&b)));
+        let count = m.resample_count(n);
+        for r in n - count..n {
+            let i = self.order[r];
+            for j in 0..d {
+                let k = i * d + j;
+                self.x[k] = self.lo[j] + self.range[j] * self.rng.random::<f64>();
+                self.v[k] = self.vmax[j] * (2.0 * self.rng.random::<f64>() - 1.0);
+            }
+            if m.reset_pbest {
+                self.pbest[i * d..(i + 1) * d].copy_from_slice(&self.x[i * d..(i + 1) * d]);
+                self.pbest_f[i] = f64::INFINITY;
+                if self.owner == Some(i) {
+                    self.owner = None;
+                }
+            }
+        }
+        let sigma = m.sigma_factor(tau);
+        for _ in 0..m.gbest_trials {
+            if let Some(me) = self.cfg.max_evaluations {
+                if self.evaluations >= me {
+                    break;
+                }
+            }
+            for j in 0..d {
+                let step = sigma * self.range[j] * standard_normal(&mut self.rng);
+                self.scratch[j] = (self.gbest[j] + step).max(self.slo[j]).min(self.shi[j]);
+            }
+            let mut out = [f64::INFINITY];
+            self.obj.evaluate(self.ws, &self.scratch, &mut out);
+            self.evaluations += 1;
+            let fs = penalised(out[0], &self.scratch, &self.lo, &self.hi, self.penalty);
+            self.offer_scratch(fs);
+        }
+        self.stagnation.reset(self.gbest_f);
+        self.mutations += 1;
+    }
+
+    /// Applies the polish hook to a copy of gbest and keeps the result if it is better.
+    fn polish<P: Polish<O>>(&mut self, polish: &mut P) {
+        self.scratch.copy_from_slice(&self.gbest);
+        let fp = polish.polish(self.obj, self.ws, &mut self.scratch);
+        let in_search_box = self
+            .scratch
+            .iter()
+            .zip(self.slo.iter().zip(&self.shi))
+            .all(|(x, (l, h))| x.is_finite() && l <= x && x <= h);
+        if in_search_box {
+            let fp = penalised(fp, &self.scratch, &self.lo, &self.hi, self.penalty);
+            self.offer_scratch(fp);
+        }
+    }
+
+    fn observe<Ob: Observer>(
+        &self,
+        observer: &mut Ob,
+        diversity: Option<f64>,
+        w: f64,
+        c1: f64,
+        c2: f64,
+        mutated: bool,
+    ) {
+        observer.observe(&IterationState {
+            iteration: self.t,
+            best_fitness: self.gbest_f,
+            best: &self.gbest,
+            diversity,
+            w,
+            c1,
+            c2,
+            evaluations: self.evaluations,
+            mutated,
+        });
+    }
+
+    /// Goal and target tests after an iteration.
+    fn stop_now(&self) -> Option<StopReason> {
+        if self.cfg.stop_on_goal && self.goal_iteration.is_some() {
+            Some(StopReason::GoalReached)
+        } else if self.cfg.target_fitness.is_some_and(|t| self.gbest_f <= t) {
+            Some(StopReason::TargetFitness)
+        } else {
+            None
+        }
+    }
+}
+
+/// NaN becomes +∞; in penalty mode adds `penalty` per coordinate outside `[lo, hi]`.
+#[inline]
+fn penalised(f: f64, x: &[f64], lo: &[f64], hi: &[f64], penalty: Option<f64>) -> f64 {
+    let f = if f.is_nan() { f64::INFINITY } else { f };
+    match penalty {
+        None => f,
+        Some(p) => {
+            let out = x
+                .iter()
+                .zip(lo.iter().zip(hi))
+                .filter(|(x, (l, h))| x < l || x > h)
+                .count();
+            if out == 0 {
+                f
+            } else {
+                f + p * out as f64
+            }
+        }
+    }
+}
+
+/// Whether `x` lies in the box `[lo, hi]`.
+#[inline]
+fn inside(x: &[f64], lo: &[f64], hi: &[f64]) -> bool {
+    x.iter()
+        .zip(lo.iter().zip(hi))
+        .all(|(x, (l, h))| l <= x && x <= h)
+}
