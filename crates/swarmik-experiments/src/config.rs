@@ -260,7 +260,7 @@ fn check_list(name: &str, values: &[f64], lo: f64, hi: f64) -> Result<()> {
 }
 
 fn fmt_num(v: f64) -> String {
-    format!("{v}")
+    format!("{v:?}")
 }
 
 impl ExperimentConfig {

@@ -166,6 +166,15 @@ pub fn fmt_num(x: f64) -> String {
     }
 }
 
+/// A p-value: three decimals, scientific below 0.001.
+fn fmt_p(p: f64) -> String {
+    if p >= 1e-3 {
+        format!("{p:.3}")
+    } else {
+        format!("{p:.2e}")
+    }
+}
+
 /// A number for a CSV file: the shortest text that reads back to the same `f64`.
 fn csv_num(x: f64) -> String {
     if x.is_nan() {
@@ -291,18 +300,18 @@ fn sweep_tables(ix: &Index<'_>, kind: ExperimentKind) -> Vec<Table> {
         let mut md = String::new();
         let _ = writeln!(
             md,
-            "### {}{} = {} (c1 = c2 = c), {} swept\n",
+            "### {}{} = {:?} (c1 = c2 = c), {} swept\n",
             number.map_or(String::new(), |n| format!("Table {n} — ")),
             fixed_name,
             fv,
             swept_name
         );
         let mut header = vec!["Robot".to_string(), String::new()];
-        header.extend(swept.iter().map(|v| format!("{swept_name} = {v}")));
+        header.extend(swept.iter().map(|v| format!("{swept_name} = {v:?}")));
         md_header(&mut md, &header);
         let mut csv = String::new();
         let mut ch = vec!["robot".to_string(), "row".to_string()];
-        ch.extend(swept.iter().map(|v| format!("{swept_name}={v}")));
+        ch.extend(swept.iter().map(|v| format!("{swept_name}={v:?}")));
         csv_line(&mut csv, &ch);
         for robot in &cfg.robots {
             let stats: Vec<Option<CellStats>> = swept
@@ -359,7 +368,7 @@ fn sweep_tables(ix: &Index<'_>, kind: ExperimentKind) -> Vec<Table> {
         }
         md.push('\n');
         out.push(Table {
-            name: format!("{}_{fixed_name}{fv}", kind.name()),
+            name: format!("{}_{fixed_name}{fv:?}", kind.name()),
             markdown: md,
             csv,
         });
@@ -377,14 +386,14 @@ fn success_table(ix: &Index<'_>, kind: ExperimentKind) -> Table {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "### Table {number} position — success rate per cell\n\n\
+        "### Table {number} — success rate per cell (not the paper's quantity)\n\n\
          The paper's Table {number} holds a per-cell figure in [0, 1] whose definition is not in \
          our copy of the paper, so these are **not** the paper's quantity: each entry is our \
          success rate (fraction of runs meeting both tolerances for every end-effector) with its \
          95 % Wilson interval.\n"
     );
     let mut header = vec!["Robot".to_string(), fixed_name.to_string()];
-    header.extend(swept.iter().map(|v| format!("{swept_name} = {v}")));
+    header.extend(swept.iter().map(|v| format!("{swept_name} = {v:?}")));
     md_header(&mut md, &header);
     let mut csv = String::new();
     let mut ch = vec![
@@ -392,7 +401,7 @@ fn success_table(ix: &Index<'_>, kind: ExperimentKind) -> Table {
         fixed_name.to_string(),
         "quantity".to_string(),
     ];
-    ch.extend(swept.iter().map(|v| format!("{swept_name}={v}")));
+    ch.extend(swept.iter().map(|v| format!("{swept_name}={v:?}")));
     csv_line(&mut csv, &ch);
     for robot in &cfg.robots {
         for (i, &fv) in fixed.iter().enumerate() {
@@ -412,7 +421,7 @@ fn success_table(ix: &Index<'_>, kind: ExperimentKind) -> Table {
                 .collect();
             let mut r = vec![
                 if i == 0 { robot.clone() } else { String::new() },
-                format!("{fixed_name} = {fv}"),
+                format!("{fixed_name} = {fv:?}"),
             ];
             r.extend(stats.iter().map(|s| {
                 s.as_ref().map_or(DASH.to_string(), |s| {
@@ -700,7 +709,7 @@ fn comparison_table(ix: &Index<'_>) -> Table {
                     fmt_num(sm.quartiles.median),
                     fmt_num(sb.quartiles.median),
                     t.map_or(DASH.into(), |t| fmt_num(t.u1)),
-                    t.map_or(DASH.into(), |t| format!("{:.3e}", t.p)),
+                    t.map_or(DASH.into(), |t| fmt_p(t.p)),
                 ],
             );
             csv_line(
@@ -1036,8 +1045,8 @@ fn draw_plots(ix: &Index<'_>, dir: &Path, opts: &ReportOptions) -> Result<Vec<Pa
                     })
                     .collect()
             };
-            let wl: Vec<String> = ws.iter().map(|w| format!("{w}")).collect();
-            let cl: Vec<String> = cs.iter().map(|c| format!("{c}")).collect();
+            let wl: Vec<String> = ws.iter().map(|w| format!("{w:?}")).collect();
+            let cl: Vec<String> = cs.iter().map(|c| format!("{c:?}")).collect();
             let success = grid(&|s| s.success_rate());
             if success.iter().flatten().any(Option::is_some) {
                 out.extend(plots::heatmap(
