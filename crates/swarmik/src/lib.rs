@@ -14,10 +14,12 @@
 //! assert_eq!(poses.len(), 1);
 //! ```
 
+pub mod bench_ik;
 pub mod error;
 pub mod kinematics;
 pub mod pso;
 pub mod robots;
+pub mod urdf;
 
 pub use error::{Error, Result};
 pub use kinematics::{Frame, Robot};
