@@ -14,6 +14,7 @@
 //! assert_eq!(poses.len(), 1);
 //! ```
 
+pub mod bench_ik;
 pub mod error;
 pub mod goal;
 pub mod kinematics;
@@ -21,6 +22,7 @@ pub mod objective;
 pub mod pso;
 pub mod robots;
 pub mod seed;
+pub mod urdf;
 
 pub use error::{Error, Result};
 pub use kinematics::{Frame, Robot};
