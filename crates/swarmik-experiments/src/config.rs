@@ -177,8 +177,12 @@ pub struct ExperimentConfig {
     pub master_seed: u64,
     /// A fresh reachable target per run instead of the ideal target (not for `identify`).
     pub random_targets: bool,
-    /// Ask the executor for the best-fitness curve of every run (for convergence plots).
+    /// Ask the executor for the best-fitness curve of the runs that are plotted as convergence
+    /// curves (`adaptive`, `mutation`, `identify`; the sweeps never record curves).
     pub record_curves: bool,
+    /// Points kept of each curve: the curve is stored at iterations `0, s, 2s, …` with stride
+    /// `s = ⌈iterations / curve_points⌉`, which keeps the records small (default 300).
+    pub curve_points: usize,
     /// `sweep-c`: the constant inertia weights, one table each (paper: 0.7, 1.1, 1.5).
     pub sweep_c_w: Vec<f64>,
     /// `sweep-c`: the values of `c1 = c2 = c` (paper: 1.5, 1.8, …, 3.9).
@@ -218,6 +222,7 @@ impl Default for ExperimentConfig {
             master_seed: 2020,
             random_targets: false,
             record_curves: true,
+            curve_points: 300,
             sweep_c_w: vec![0.7, 1.1, 1.5],
             sweep_c_values: tenths(15, 3, 9),
             sweep_w_c: vec![1.4, 2.0, 2.6],
@@ -297,6 +302,11 @@ impl ExperimentConfig {
         }
         if self.swarm < 2 {
             return Err(Error::InvalidConfig("`swarm` must be at least 2".into()));
+        }
+        if self.record_curves && self.curve_points < 2 {
+            return Err(Error::InvalidConfig(
+                "`curve_points` must be at least 2".into(),
+            ));
         }
         let has = |k| self.experiments.contains(&k);
         if has(ExperimentKind::SweepC) {
@@ -447,6 +457,24 @@ impl ExperimentConfig {
             }
         }
         map.into_values().collect()
+    }
+
+    /// Keys of the cells whose runs record a best-fitness curve.
+    pub fn curve_cells(&self) -> BTreeSet<String> {
+        if !self.record_curves {
+            return BTreeSet::new();
+        }
+        self.experiments
+            .iter()
+            .filter(|k| !matches!(k, ExperimentKind::SweepC | ExperimentKind::SweepW))
+            .flat_map(|k| self.cells_of(*k))
+            .map(|c| c.key())
+            .collect()
+    }
+
+    /// The stride at which curves are stored (see [`ExperimentConfig::curve_points`]).
+    pub fn curve_stride(&self) -> usize {
+        self.iterations.div_ceil(self.curve_points.max(1)).max(1)
     }
 
     /// The seed of run `run` of `cell`: derived from the master seed and the run's identity

@@ -187,13 +187,16 @@ impl Figure for Convergence<'_> {
 
 /// Convergence curves: for each named series (the best-fitness curves of its runs) the median
 /// and the interquartile band per iteration, log y. Curves shorter than the longest (runs that
-/// stopped at the goal) are extended with their last value. Writes `STEM.svg`/`STEM.png`.
+/// stopped at the goal) are extended with their last value. Value `i` of a curve belongs to
+/// iteration `i · stride`. Writes `STEM.svg`/`STEM.png`.
 pub fn convergence(
     stem: &Path,
     title: &str,
     series: &[(String, Vec<Vec<f64>>)],
+    stride: usize,
     formats: Formats,
 ) -> Result<Vec<PathBuf>> {
+    let stride = stride.max(1) as f64;
     let len = series
         .iter()
         .flat_map(|(_, c)| c.iter().map(Vec::len))
@@ -209,7 +212,7 @@ pub fn convergence(
                 .iter()
                 .filter_map(|c| c.get(t.min(c.len().saturating_sub(1))).copied())
                 .collect();
-            band.push((t as f64, Quartiles::of(&vals)));
+            band.push((t as f64 * stride, Quartiles::of(&vals)));
             t = if t + step >= len && t != len - 1 {
                 len - 1
             } else {
@@ -226,7 +229,7 @@ pub fn convergence(
     let fig = Convergence {
         title,
         bands,
-        x_max: len.max(2) as f64 - 1.0,
+        x_max: (len.max(2) as f64 - 1.0) * stride,
         y,
     };
     render(stem, (960, 600), formats, &fig)

@@ -104,8 +104,12 @@ mod real {
     }
 }
 
+fn one() -> usize {
+    1
+}
+
 /// What the executor reports about one run. Plain data; non-finite numbers are allowed.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RunOutcome {
     /// Best fitness at the end of the run.
     #[serde(with = "real::one")]
@@ -143,12 +147,48 @@ pub struct RunOutcome {
     /// executor judges it; only used by the optional 5.5 averaging rule.
     #[serde(default)]
     pub escaped_but_failed: bool,
-    /// Best fitness after each iteration, if curves were asked for.
+    /// Best fitness after each iteration, if curves were asked for. The executor returns every
+    /// iteration; the runner stores every `curve_stride`-th value (iterations `0, s, 2s, …`).
     #[serde(default, with = "real::opt_vec")]
     pub curve: Option<Vec<f64>>,
+    /// Iterations between two stored curve values (set by the runner; 1 = every iteration).
+    #[serde(default = "one")]
+    pub curve_stride: usize,
+}
+
+impl Default for RunOutcome {
+    fn default() -> Self {
+        RunOutcome {
+            final_fitness: f64::NAN,
+            success: false,
+            position_error: Vec::new(),
+            orientation_error: Vec::new(),
+            iterations: 0,
+            last_improvement: 0,
+            goal_iteration: None,
+            evaluations: 0,
+            time_us: 0,
+            stop: String::new(),
+            joints: Vec::new(),
+            prismatic: Vec::new(),
+            target_joints: None,
+            escaped_but_failed: false,
+            curve: None,
+            curve_stride: 1,
+        }
+    }
 }
 
 impl RunOutcome {
+    /// Keeps every `stride`-th value of the curve (iterations `0, s, 2s, …`).
+    pub fn thin_curve(&mut self, stride: usize) {
+        let stride = stride.max(1);
+        if let Some(c) = self.curve.take() {
+            self.curve = Some(c.into_iter().step_by(stride).collect());
+            self.curve_stride = stride;
+        }
+    }
+
     /// Whether two outcomes are the same result (everything but the wall time equal, bit for
     /// bit, `NaN` equal to `NaN`).
     pub fn same_result(&self, other: &RunOutcome) -> bool {

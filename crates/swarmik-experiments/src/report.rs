@@ -949,13 +949,17 @@ fn write(path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).map_err(|e| Error::io("cannot write", path, e))
 }
 
-/// Curves of a cell's runs (those that recorded one).
-fn curves(ix: &Index<'_>, cell: &Cell) -> Vec<Vec<f64>> {
-    ix.runs(cell)
+/// Curves of a cell's runs (those that recorded one), with their stride.
+fn curves(ix: &Index<'_>, cell: &Cell) -> (usize, Vec<Vec<f64>>) {
+    let runs = ix.runs(cell);
+    let stride = runs.first().map_or(1, |r| r.outcome.curve_stride.max(1));
+    let curves = runs
         .iter()
+        .filter(|r| r.outcome.curve_stride.max(1) == stride)
         .filter_map(|r| r.outcome.curve.clone())
         .filter(|c| !c.is_empty())
-        .collect()
+        .collect();
+    (stride, curves)
 }
 
 fn draw_plots(ix: &Index<'_>, dir: &Path, opts: &ReportOptions) -> Result<Vec<PathBuf>> {
@@ -994,9 +998,16 @@ fn draw_plots(ix: &Index<'_>, dir: &Path, opts: &ReportOptions) -> Result<Vec<Pa
                         .map(|c| (display_algorithm(a), c))
                 })
                 .collect();
+            let mut stride = 1;
             let series: Vec<(String, Vec<Vec<f64>>)> = cells
                 .iter()
-                .map(|(n, c)| (n.clone(), curves(ix, c)))
+                .map(|(n, c)| {
+                    let (s, cv) = curves(ix, c);
+                    if !cv.is_empty() {
+                        stride = s;
+                    }
+                    (n.clone(), cv)
+                })
                 .filter(|(_, c)| !c.is_empty())
                 .collect();
             if !series.is_empty() {
@@ -1004,6 +1015,7 @@ fn draw_plots(ix: &Index<'_>, dir: &Path, opts: &ReportOptions) -> Result<Vec<Pa
                     &dir.join(format!("convergence_{}_{robot}", kind.name())),
                     &format!("{robot}: best fitness per iteration (median, IQR)"),
                     &series,
+                    stride,
                     formats,
                 )?);
             }

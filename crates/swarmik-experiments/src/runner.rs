@@ -235,6 +235,8 @@ pub fn run_experiment(
         existing.torn_tail.then_some(existing.good_len),
     )?);
     let counter = AtomicUsize::new(summary.already_done);
+    let curve_cells = config.curve_cells();
+    let stride = config.curve_stride();
     progress.start(summary.total, summary.already_done);
 
     let work = |&(c, run): &(usize, usize)| -> Result<()> {
@@ -246,13 +248,18 @@ pub fn run_experiment(
             target: config.target_of(cell, run),
             iterations: config.iterations,
             swarm: config.swarm,
-            record_curve: config.record_curves,
+            record_curve: curve_cells.contains(&cell.key()),
         };
-        let outcome = executor.execute(&spec).map_err(|message| Error::Executor {
+        let mut outcome = executor.execute(&spec).map_err(|message| Error::Executor {
             cell: cell.label.clone(),
             run,
             message,
         })?;
+        if spec.record_curve {
+            outcome.thin_curve(stride);
+        } else {
+            outcome.curve = None;
+        }
         let rec = RunRecord {
             fingerprint: fingerprint.clone(),
             cell_key: cell.key(),

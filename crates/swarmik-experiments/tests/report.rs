@@ -34,6 +34,7 @@ fn fake(spec: &RunSpec<'_>) -> Result<RunOutcome, String> {
         prismatic: (0..dof).map(|j| dof == 4 && j == 0).collect(),
         target_joints: Some((0..dof).map(|j| 0.2 * j as f64).collect()),
         escaped_but_failed: !success && h % 2 == 0,
+        curve_stride: 1,
         curve: spec.record_curve.then(|| {
             (0..spec.iterations)
                 .map(|t| fitness + (h % 7 + 1) as f64 / (1.0 + t as f64))

@@ -40,6 +40,7 @@ fn fake(spec: &RunSpec<'_>) -> Result<RunOutcome, String> {
             TargetChoice::Random { seed } => vec![(seed % 100) as f64 / 100.0; dof],
         }),
         escaped_but_failed: !success && h % 8 == 4,
+        curve_stride: 1,
         curve: spec.record_curve.then(|| {
             (0..spec.iterations)
                 .map(|t| fitness + 10.0 / (1.0 + t as f64))
@@ -418,4 +419,34 @@ fn non_finite_outcomes_survive_the_round_trip() {
     assert!(r0
         .iter()
         .all(|r| r.outcome.curve.as_ref().is_some_and(|c| c[0].is_nan())));
+}
+
+#[test]
+fn curves_are_thinned_and_only_kept_where_plotted() {
+    let cfg = ExperimentConfig {
+        experiments: vec![ExperimentKind::SweepW, ExperimentKind::Mutation],
+        sweep_w_c: vec![2.0],
+        sweep_w_values: vec![0.6, 1.2],
+        runs: 2,
+        iterations: 40,
+        curve_points: 10,
+        ..small()
+    };
+    assert_eq!(cfg.curve_stride(), 4);
+    let dir = tmp("curves");
+    run_experiment(&cfg, &dir, &fake, &NoProgress, opts()).expect("run");
+    let recs = sorted_records(&dir);
+    let (with, without): (Vec<&RunRecord>, Vec<&RunRecord>) =
+        recs.iter().partition(|r| r.cell.algorithm != "pso");
+    assert!(!with.is_empty() && !without.is_empty());
+    for r in without {
+        assert!(r.outcome.curve.is_none(), "sweep cells record no curve");
+    }
+    for r in with {
+        let c = r.outcome.curve.as_ref().expect("curve");
+        assert_eq!(c.len(), 10);
+        assert_eq!(r.outcome.curve_stride, 4);
+        // value i is iteration 4i of the executor's curve
+        assert_eq!(c[3], r.outcome.final_fitness + 10.0 / 13.0);
+    }
 }
