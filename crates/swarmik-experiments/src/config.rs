@@ -500,6 +500,22 @@ impl ExperimentConfig {
     }
 }
 
+/// Parses a comma-separated list of numbers (`"0.7,1.1,1.5"`), as the command line's `--w` and
+/// `--c` take them. Empty items, non-numbers and non-finite values are errors.
+pub fn parse_list(name: &str, text: &str) -> Result<Vec<f64>> {
+    text.split(',')
+        .map(|item| {
+            let item = item.trim();
+            match item.parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(v),
+                _ => Err(Error::InvalidConfig(format!(
+                    "`{name}`: `{item}` is not a finite number (expected e.g. 0.7,1.1,1.5)"
+                ))),
+            }
+        })
+        .collect()
+}
+
 /// The paper's name of an algorithm (`mupso` → `MuPSO`).
 pub fn display_algorithm(alg: &str) -> String {
     match alg {
@@ -592,6 +608,18 @@ mod tests {
         .map(|e| e.to_string())
         .unwrap_or_default();
         assert!(msg.contains("r2d2") && msg.contains("scara4"), "{msg}");
+    }
+
+    #[test]
+    fn lists_parse() {
+        assert_eq!(
+            parse_list("w", "0.7, 1.1,1.5").ok(),
+            Some(vec![0.7, 1.1, 1.5])
+        );
+        assert!(parse_list("w", "").is_err());
+        assert!(parse_list("w", "0.7,,1.5").is_err());
+        assert!(parse_list("w", "0.7,inf").is_err());
+        assert!(parse_list("w", "abc").is_err());
     }
 
     #[test]
