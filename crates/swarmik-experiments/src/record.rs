@@ -26,10 +26,10 @@ pub const FORMAT_VERSION: u32 = 1;
 
 /// Serde helpers: `f64` values that may be `inf` or `NaN` (JSON has no such numbers), written as
 /// the strings `"inf"`, `"-inf"` and `"nan"`.
-mod real {
+pub(crate) mod real {
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-    #[derive(Clone, Copy)]
+    #[derive(Clone, Copy, Debug)]
     pub struct Real(pub f64);
 
     impl Serialize for Real {

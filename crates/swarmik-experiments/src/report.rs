@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 
 use crate::config::{display_algorithm, Cell, ExperimentConfig, ExperimentKind, MUTATION_PAIRS};
 use crate::error::{Error, Result};
+use crate::paper::{paper_tables, Column as PaperColumn, PaperTable};
 use crate::plots;
 use crate::record::RunRecord;
 use crate::runner::{load, Loaded};
@@ -878,6 +879,149 @@ fn identify_table(ix: &Index<'_>) -> Table {
     }
 }
 
+/// What differs between the paper's protocol and ours (printed above the side-by-side tables).
+const PROTOCOL_NOTE: &str = "Our copy of the paper has no equations, so several parts of the \
+protocol are reconstructions (spec, marked OURS): the fitness `e_p + λ·e_R`, the swarm size, \
+the joint-limit handling (hard box by default; the paper's out-of-range penalty is inferred), \
+the MLDIW knots, the exponents of Eqs. 15–17, the mutation rule, which MLDIW/NLDIW and which \
+`w` range Table 17 uses, and the dual arm's ideal joints. Success is judged by separate \
+tolerances, and *Iteration* is read as the iteration of the last improvement of the global \
+best. Compare orders of magnitude and trends, not digits.";
+
+fn paper_column_cell(
+    ix: &Index<'_>,
+    t: &PaperTable,
+    robot: &str,
+    col: &PaperColumn,
+) -> Option<Cell> {
+    match (t.experiment, col) {
+        (ExperimentKind::SweepC, PaperColumn::Value(c)) => {
+            let w = *t.fixed.get("w")?;
+            ix.find(t.experiment, robot, |cell| {
+                cell.param("w") == Some(w) && cell.param("c1") == Some(*c)
+            })
+        }
+        (ExperimentKind::SweepW, PaperColumn::Value(w)) => {
+            let c = *t.fixed.get("c")?;
+            ix.find(t.experiment, robot, |cell| {
+                cell.param("w") == Some(*w) && cell.param("c1") == Some(c)
+            })
+        }
+        (_, PaperColumn::Algorithm(a)) => ix.find(t.experiment, robot, |cell| &cell.algorithm == a),
+        _ => None,
+    }
+}
+
+/// Side by side with the paper's numbers: `ours / paper` for Average, Minimum and Iteration.
+fn paper_comparison(ix: &Index<'_>, tables: &[PaperTable]) -> Option<Table> {
+    let cfg = ix.config;
+    let chosen: Vec<&PaperTable> = tables
+        .iter()
+        .filter(|t| cfg.experiments.contains(&t.experiment))
+        .collect();
+    if chosen.is_empty() {
+        return None;
+    }
+    let mut md = format!(
+        "## Side by side with the paper\n\nEach entry is `ours / paper`. {PROTOCOL_NOTE} \
+         This run: {} runs per cell, T = {}, swarm {}, {} targets.\n\n",
+        cfg.runs,
+        cfg.iterations,
+        cfg.swarm,
+        if cfg.random_targets {
+            "random"
+        } else {
+            "ideal"
+        }
+    );
+    let mut csv = String::new();
+    csv_line(
+        &mut csv,
+        &["table", "robot", "column", "quantity", "ours", "paper"].map(String::from),
+    );
+    for t in chosen {
+        let col_name = |c: &PaperColumn| match c {
+            PaperColumn::Value(v) => format!(
+                "{} = {v:?}",
+                if t.experiment == ExperimentKind::SweepC {
+                    "c"
+                } else {
+                    "w"
+                }
+            ),
+            PaperColumn::Algorithm(a) => display_algorithm(a),
+        };
+        let fixed: Vec<String> = t
+            .fixed
+            .iter()
+            .map(|(k, v)| format!("{k} = {v:?}"))
+            .collect();
+        let _ = writeln!(
+            md,
+            "### Table {} (paper){}\n",
+            t.table,
+            if fixed.is_empty() {
+                String::new()
+            } else {
+                format!(" — {}", fixed.join(", "))
+            }
+        );
+        let mut header = vec!["Robot".to_string(), String::new()];
+        header.extend(t.columns.iter().map(col_name));
+        md_header(&mut md, &header);
+        for robot in &cfg.robots {
+            if !t.robots().any(|r| r == robot) {
+                continue;
+            }
+            let stats: Vec<Option<CellStats>> = t
+                .columns
+                .iter()
+                .map(|c| paper_column_cell(ix, t, robot, c).and_then(|cell| ix.stats(&cell)))
+                .collect();
+            type RowFn = fn(&CellStats) -> f64;
+            let rows: [(&str, &str, RowFn); 4] = [
+                ("Average", "average", |s| s.mean),
+                ("Std", "std", |s| s.std),
+                ("Minimum", "minimum", |s| s.min),
+                ("Iteration", "iteration", |s| s.iteration),
+            ];
+            for (j, (label, key, f)) in rows.iter().enumerate() {
+                let mut r = vec![
+                    if j == 0 { robot.clone() } else { String::new() },
+                    label.to_string(),
+                ];
+                for (c, s) in stats.iter().enumerate() {
+                    let paper = t.value(robot, key, c);
+                    let ours = s.as_ref().map(f);
+                    r.push(format!(
+                        "{} / {}",
+                        ours.map_or(DASH.into(), fmt_num),
+                        paper.map_or(DASH.into(), fmt_num)
+                    ));
+                    csv_line(
+                        &mut csv,
+                        &[
+                            t.table.to_string(),
+                            robot.clone(),
+                            col_name(&t.columns[c]),
+                            key.to_string(),
+                            ours.map_or(String::new(), csv_num),
+                            paper.map_or(String::new(), csv_num),
+                        ],
+                    );
+                }
+                md_row(&mut md, &r);
+            }
+        }
+        md.push('\n');
+    }
+    Some(Table {
+        name: "paper_comparison".into(),
+        markdown: md,
+        csv,
+    })
+}
+
 /// `cells.csv`: every statistic of every cell.
 fn cells_csv(ix: &Index<'_>) -> String {
     let mut csv = String::new();
@@ -1130,6 +1274,9 @@ pub fn report(dir: &Path, opts: &ReportOptions) -> Result<ReportPaths> {
             }
             ExperimentKind::Identify => tables.push(identify_table(&ix)),
         }
+    }
+    if let Some(t) = paper_comparison(&ix, &paper_tables()?) {
+        tables.push(t);
     }
     let mut paths = ReportPaths {
         warnings: loaded.warnings.clone(),

@@ -99,7 +99,18 @@ fn report_writes_tables_csv_and_plots() {
     let t18 = md.split("### Table 18").nth(1).expect("table 18");
     assert!(t18.contains(" mm"));
     assert!(t18.contains("11.459°")); // 0.2 rad
-                                      // CSV files: one per table plus cells.csv, each with a header and data
+                                      // the side-by-side with the paper's numbers: ours / paper
+    let side = md
+        .split("## Side by side with the paper")
+        .nth(1)
+        .expect("side by side");
+    assert!(side.contains("reconstructions"));
+    assert!(
+        side.contains("/ 1.1999 |"),
+        "Table 7, 3-DOF, c = 1.5 average"
+    );
+    assert!(side.contains("### Table 17 (paper)"));
+    // CSV files: one per table plus cells.csv, each with a header and data
     assert!(paths.csv.len() >= 12);
     for p in &paths.csv {
         let text = std::fs::read_to_string(p).expect("csv");
