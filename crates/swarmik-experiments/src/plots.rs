@@ -143,11 +143,14 @@ impl Figure for Convergence<'_> {
         chart
             .configure_mesh()
             .x_desc("iteration")
+            .x_label_formatter(&|v| format!("{v:.0}"))
             .y_desc("best fitness")
             .y_label_formatter(&|v| format!("{v:.0e}"))
             .label_style((FAMILY, 13))
             .draw()
             .map_err(s)?;
+        // fainter bands when many series overlap
+        let alpha = if self.bands.len() > 6 { 0.06 } else { 0.15 };
         for (i, (name, band)) in self.bands.iter().enumerate() {
             let c = colour(i);
             let mut poly: Vec<(f64, f64)> = band
@@ -160,7 +163,7 @@ impl Figure for Convergence<'_> {
                     .map(|(t, q)| (*t, clamp_log(q.q3, lo, hi))),
             );
             chart
-                .draw_series(std::iter::once(Polygon::new(poly, c.mix(0.15).filled())))
+                .draw_series(std::iter::once(Polygon::new(poly, c.mix(alpha).filled())))
                 .map_err(s)?;
             chart
                 .draw_series(LineSeries::new(
