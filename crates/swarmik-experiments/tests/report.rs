@@ -1,6 +1,6 @@
 //! Tables, CSV and plots from records of a fake deterministic executor.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use swarmik_experiments::report::{cell_stats, counted_fitness};
 use swarmik_experiments::seed::splitmix64;
@@ -44,9 +44,9 @@ fn fake(spec: &RunSpec<'_>) -> Result<RunOutcome, String> {
 }
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir()
-        .join("swarmik-experiments-tests")
-        .join(format!("{name}-{}", std::process::id()));
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("experiments")
+        .join(name);
     let _ = std::fs::remove_dir_all(&d);
     d
 }

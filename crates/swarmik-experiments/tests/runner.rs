@@ -61,9 +61,9 @@ fn small() -> ExperimentConfig {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir()
-        .join("swarmik-experiments-tests")
-        .join(format!("{name}-{}", std::process::id()));
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("experiments")
+        .join(name);
     let _ = std::fs::remove_dir_all(&dir);
     dir
 }
