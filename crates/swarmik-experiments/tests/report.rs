@@ -1,6 +1,6 @@
 //! Tables, CSV and plots from records of a fake deterministic executor.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use swarmik_experiments::report::{cell_stats, counted_fitness};
 use swarmik_experiments::seed::splitmix64;
@@ -34,6 +34,7 @@ fn fake(spec: &RunSpec<'_>) -> Result<RunOutcome, String> {
         prismatic: (0..dof).map(|j| dof == 4 && j == 0).collect(),
         target_joints: Some((0..dof).map(|j| 0.2 * j as f64).collect()),
         escaped_but_failed: !success && h % 2 == 0,
+        curve_stride: 1,
         curve: spec.record_curve.then(|| {
             (0..spec.iterations)
                 .map(|t| fitness + (h % 7 + 1) as f64 / (1.0 + t as f64))
@@ -43,9 +44,9 @@ fn fake(spec: &RunSpec<'_>) -> Result<RunOutcome, String> {
 }
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir()
-        .join("swarmik-experiments-tests")
-        .join(format!("{name}-{}", std::process::id()));
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("experiments")
+        .join(name);
     let _ = std::fs::remove_dir_all(&d);
     d
 }
@@ -98,7 +99,18 @@ fn report_writes_tables_csv_and_plots() {
     let t18 = md.split("### Table 18").nth(1).expect("table 18");
     assert!(t18.contains(" mm"));
     assert!(t18.contains("11.459°")); // 0.2 rad
-                                      // CSV files: one per table plus cells.csv, each with a header and data
+                                      // the side-by-side with the paper's numbers: ours / paper
+    let side = md
+        .split("## Side by side with the paper")
+        .nth(1)
+        .expect("side by side");
+    assert!(side.contains("reconstructions"));
+    assert!(
+        side.contains("/ 1.1999 |"),
+        "Table 7, 3-DOF, c = 1.5 average"
+    );
+    assert!(side.contains("### Table 17 (paper)"));
+    // CSV files: one per table plus cells.csv, each with a header and data
     assert!(paths.csv.len() >= 12);
     for p in &paths.csv {
         let text = std::fs::read_to_string(p).expect("csv");
