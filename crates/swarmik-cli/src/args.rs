@@ -65,3 +65,35 @@ pub fn parse_joints(
     })?;
     Ok(q)
 }
+
+/// `--robot` with the URDF options.
+#[derive(clap::Args, Clone)]
+pub struct RobotArgs {
+    /// A built-in robot (see `swarmik robots`), a robot file (.toml) or a URDF file (.urdf,
+    /// with --base and --tip).
+    #[arg(long)]
+    pub robot: String,
+    /// URDF only: the base link.
+    #[arg(long)]
+    pub base: Option<String>,
+    /// URDF only: the tip link(s), comma-separated; several tips make a tree.
+    #[arg(long)]
+    pub tip: Option<String>,
+}
+
+/// Loads the robot of [`RobotArgs`].
+pub fn load_robot_with(a: &RobotArgs) -> Result<Robot> {
+    let is_urdf = a.robot.to_ascii_lowercase().ends_with(".urdf");
+    match (is_urdf, &a.base, &a.tip) {
+        (true, Some(base), Some(tip)) => {
+            let tips: Vec<&str> = tip.split(',').map(str::trim).filter(|s| !s.is_empty()).collect();
+            if tips.is_empty() {
+                bail!("--tip is empty");
+            }
+            Ok(swarmik::urdf::from_file(&a.robot, base, &tips)?)
+        }
+        (true, _, _) => bail!("a URDF robot needs --base LINK and --tip LINK[,LINK...]"),
+        (false, None, None) => load_robot(&a.robot),
+        (false, _, _) => bail!("--base and --tip apply only to URDF files (.urdf)"),
+    }
+}

@@ -2,6 +2,7 @@
 //! library function, and prints the result.
 
 mod args;
+mod cmd_experiment;
 mod cmd_fk;
 mod cmd_robots;
 
@@ -22,6 +23,8 @@ enum Command {
     Robots(cmd_robots::RobotsArgs),
     /// Forward kinematics: print every end-effector pose for a joint vector.
     Fk(cmd_fk::FkArgs),
+    /// Reproduce the paper's experiments (Tables 7–18) with records, tables and plots.
+    Experiment(cmd_experiment::ExperimentArgs),
 }
 
 fn main() -> ExitCode {
@@ -29,6 +32,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Robots(a) => cmd_robots::run(a),
         Command::Fk(a) => cmd_fk::run(a),
+        Command::Experiment(a) => cmd_experiment::run(a),
     };
     match result {
         Ok(code) => code,

@@ -203,6 +203,10 @@ pub struct ExperimentConfig {
     pub mldiw_variant: u32,
     /// `mutation`: the NLDIW exponent (OURS: 3, the paper's choice for robots).
     pub nldiw_n: f64,
+    /// The paper's joint-limit mode (spec §2, OURS): particles may leave the limits inside a
+    /// box widened by half the range per side, with a penalty of 2 per joint out of range.
+    /// Off by default: particles never leave the limits.
+    pub paper_limits: bool,
 }
 
 fn tenths(start: u32, step: u32, count: u32) -> Vec<f64> {
@@ -233,6 +237,7 @@ impl Default for ExperimentConfig {
             mutation_w_end: 0.4,
             mldiw_variant: 3,
             nldiw_n: 3.0,
+            paper_limits: false,
         }
     }
 }

@@ -21,6 +21,7 @@
 
 pub mod config;
 pub mod error;
+pub mod executor;
 pub mod paper;
 pub mod plots;
 pub mod record;

@@ -1,0 +1,183 @@
+//! `swarmik experiment NAME ...` and `swarmik experiment merge DIR...`.
+
+use crate::args::parse_list;
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use swarmik_experiments::executor::SwarmExecutor;
+use swarmik_experiments::{ExperimentConfig, ExperimentKind, Progress, ReportOptions, RunOptions, Shard};
+
+/// Arguments of `swarmik experiment`.
+#[derive(Args)]
+pub struct ExperimentArgs {
+    /// sweep-c (Tables 7–10), sweep-w (11–14), adaptive (15–16), mutation (17), identify (18),
+    /// paper (all), merge (combine folders), or report (rebuild tables and plots of --out).
+    name: String,
+    /// For `merge`: the folders to combine (the result goes to --out).
+    dirs: Vec<PathBuf>,
+    /// Output folder (records, tables, plots).
+    #[arg(long, default_value = "results/paper")]
+    out: PathBuf,
+    /// Independent runs per cell (paper: 30).
+    #[arg(long)]
+    runs: Option<usize>,
+    /// Iterations per run T (paper: 3000).
+    #[arg(long)]
+    iterations: Option<usize>,
+    /// Particles per swarm (40).
+    #[arg(long)]
+    swarm: Option<usize>,
+    /// Robots (comma-separated; default: the six paper robots).
+    #[arg(long)]
+    robots: Option<String>,
+    /// Master seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// A fresh reachable target per run instead of the ideal target.
+    #[arg(long)]
+    random_targets: bool,
+    /// The paper's joint-limit mode: leave the limits with a penalty of 2 per joint.
+    #[arg(long)]
+    paper_limits: bool,
+    /// sweep-c: the constant inertia weights (default 0.7,1.1,1.5).
+    #[arg(long)]
+    w: Option<String>,
+    /// sweep-w: the constant learning coefficients c1 = c2 (default 1.4,2.0,2.6).
+    #[arg(long)]
+    c: Option<String>,
+    /// Do not record best-fitness curves (smaller records, no convergence plots).
+    #[arg(long)]
+    no_curves: bool,
+    /// Run only slice I of N (0-based), e.g. --shard $SLURM_ARRAY_TASK_ID/$N.
+    #[arg(long)]
+    shard: Option<String>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Skip the plots (tables and CSV only).
+    #[arg(long)]
+    no_plots: bool,
+    /// The paper's averaging rule: failed runs that escaped stagnation count as 5.5.
+    #[arg(long)]
+    escaped_as_5_5: bool,
+}
+
+struct Bar(ProgressBar);
+
+impl Progress for Bar {
+    fn start(&self, total: usize, done: usize) {
+        self.0.set_length(total as u64);
+        self.0.set_position(done as u64);
+        self.0.reset_eta();
+    }
+    fn advance(&self, done: usize, _total: usize, label: &str) {
+        self.0.set_position(done as u64);
+        self.0.set_message(label.to_string());
+    }
+    fn finish(&self) {
+        self.0.finish_and_clear();
+    }
+}
+
+fn report_options(a: &ExperimentArgs) -> ReportOptions {
+    ReportOptions {
+        escaped_value: a.escaped_as_5_5.then_some(swarmik_experiments::report::PAPER_ESCAPED_VALUE),
+        svg: !a.no_plots,
+        png: !a.no_plots,
+    }
+}
+
+fn print_report(p: &swarmik_experiments::ReportPaths) {
+    for w in &p.warnings {
+        eprintln!("warning: {w}");
+    }
+    println!("tables: {}", p.markdown.display());
+    println!("csv: {} files, plots: {} files", p.csv.len(), p.plots.len());
+}
+
+/// Runs, merges or reports an experiment.
+pub fn run(a: ExperimentArgs) -> Result<ExitCode> {
+    match a.name.as_str() {
+        "merge" => {
+            if a.dirs.is_empty() {
+                bail!("experiment merge needs the folders to combine: swarmik experiment merge DIR... --out OUT");
+            }
+            let s = swarmik_experiments::merge(&a.dirs, &a.out)?;
+            for w in &s.warnings {
+                eprintln!("warning: {w}");
+            }
+            println!("merged {} runs into {} ({} duplicates, {} missing)", s.records, a.out.display(), s.duplicates, s.missing);
+            print_report(&swarmik_experiments::report(&a.out, &report_options(&a))?);
+            return Ok(ExitCode::SUCCESS);
+        }
+        "report" => {
+            print_report(&swarmik_experiments::report(&a.out, &report_options(&a))?);
+            return Ok(ExitCode::SUCCESS);
+        }
+        _ => {}
+    }
+    if !a.dirs.is_empty() {
+        bail!("unexpected arguments {:?} (only `experiment merge` takes folders)", a.dirs);
+    }
+    let mut cfg = ExperimentConfig {
+        experiments: ExperimentKind::parse(&a.name)?,
+        ..ExperimentConfig::default()
+    };
+    if let Some(r) = a.runs {
+        cfg.runs = r;
+    }
+    if let Some(t) = a.iterations {
+        cfg.iterations = t;
+    }
+    if let Some(s) = a.swarm {
+        cfg.swarm = s;
+    }
+    if let Some(s) = a.seed {
+        cfg.master_seed = s;
+    }
+    if let Some(r) = &a.robots {
+        cfg.robots = r.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect();
+        if cfg.robots.is_empty() {
+            bail!("--robots is empty");
+        }
+    }
+    if let Some(w) = &a.w {
+        cfg.sweep_c_w = if w.trim().is_empty() { Vec::new() } else { parse_list(w, "--w")? };
+    }
+    if let Some(c) = &a.c {
+        cfg.sweep_w_c = if c.trim().is_empty() { Vec::new() } else { parse_list(c, "--c")? };
+    }
+    cfg.random_targets = a.random_targets;
+    cfg.paper_limits = a.paper_limits;
+    cfg.record_curves = !a.no_curves;
+    // Robots must load (a clear error names the unknown one) before anything is written.
+    let executor = SwarmExecutor::new(&cfg.robots, cfg.paper_limits)?;
+    let known: Vec<&str> = cfg.robots.iter().map(String::as_str).collect();
+    cfg.check(&known)?;
+    let shard = a.shard.as_deref().map(Shard::parse).transpose()?;
+    let bar = ProgressBar::new(0);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} runs, ETA {eta} — {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let opts = RunOptions {
+        shard,
+        threads: a.threads,
+        max_new_runs: None,
+    };
+    let summary = swarmik_experiments::run_experiment(&cfg, &a.out, &executor, &Bar(bar), opts)
+        .with_context(|| format!("experiment `{}` in {}", a.name, a.out.display()))?;
+    for w in &summary.warnings {
+        eprintln!("warning: {w}");
+    }
+    println!(
+        "{} runs: {} already recorded, {} run now, {} remaining",
+        summary.total, summary.already_done, summary.executed, summary.remaining
+    );
+    if shard.is_none() || summary.remaining == 0 {
+        print_report(&swarmik_experiments::report(&a.out, &report_options(&a))?);
+    }
+    Ok(ExitCode::SUCCESS)
+}
