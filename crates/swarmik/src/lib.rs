@@ -15,9 +15,13 @@
 //! ```
 
 pub mod error;
+pub mod goal;
 pub mod kinematics;
 pub mod pso;
+pub mod refine;
 pub mod robots;
+pub mod solutions;
+pub mod track;
 
 pub use error::{Error, Result};
 pub use kinematics::{Frame, Robot};
