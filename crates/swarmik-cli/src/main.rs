@@ -5,6 +5,8 @@ mod args;
 mod cmd_experiment;
 mod cmd_fk;
 mod cmd_robots;
+mod cmd_solve;
+mod targets;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -23,6 +25,8 @@ enum Command {
     Robots(cmd_robots::RobotsArgs),
     /// Forward kinematics: print every end-effector pose for a joint vector.
     Fk(cmd_fk::FkArgs),
+    /// Inverse kinematics: find joints that reach a target pose (exit 0 solved, 2 not, 1 error).
+    Solve(cmd_solve::SolveArgs),
     /// Reproduce the paper's experiments (Tables 7–18) with records, tables and plots.
     Experiment(cmd_experiment::ExperimentArgs),
 }
@@ -32,6 +36,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Robots(a) => cmd_robots::run(a),
         Command::Fk(a) => cmd_fk::run(a),
+        Command::Solve(a) => cmd_solve::run(a),
         Command::Experiment(a) => cmd_experiment::run(a),
     };
     match result {

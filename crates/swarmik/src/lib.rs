@@ -20,8 +20,12 @@ pub mod goal;
 pub mod kinematics;
 pub mod objective;
 pub mod pso;
+pub mod refine;
 pub mod robots;
 pub mod seed;
+pub mod solutions;
+pub mod solve;
+pub mod track;
 pub mod urdf;
 
 pub use error::{Error, Result};

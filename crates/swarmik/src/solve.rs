@@ -415,28 +415,35 @@ impl Solver {
     ) -> Result<Vec<Solution>> {
         let robot = obj.robot();
         let rc = self.refine_for(robot)?;
-        let cfg = crate::solutions::SolutionsConfig {
-            max_solutions: if self.cfg.solutions == 0 { None } else { Some(self.cfg.solutions) },
-            near: self.cfg.near.clone(),
+        let scfg = crate::solutions::SolutionsConfig {
+            max_solutions: (self.cfg.solutions > 0).then_some(self.cfg.solutions),
             time_limit: self.deadline(start).map(|d| d.saturating_duration_since(Instant::now())),
             ..Default::default()
         };
-        let mut seeds = Vec::new();
-        if first.success {
-            seeds.push(first.joints.clone());
-        }
-        let found = crate::solutions::find_solutions(robot, obj.goal(), &rc, &cfg, &seeds, seed)?;
-        Ok(found
-            .into_iter()
-            .map(|q| {
-                let pr = obj.report(ws, &q);
-                Solution {
-                    joints: q,
+        let set = crate::solutions::find_solutions(robot, obj.goal(), self.cfg.near.as_deref(), &rc, &scfg, seed)?;
+        let mut out: Vec<Solution> = Vec::new();
+        for s in set.solutions {
+            let pr = obj.report(ws, &s.q);
+            if pr.success {
+                out.push(Solution {
+                    joints: s.q,
                     position_error: pr.position_error,
                     orientation_error: pr.orientation_error,
-                }
-            })
-            .collect())
+                });
+            }
+        }
+        // The main answer is always among the solutions (it may come from the swarm).
+        if first.success
+            && !out.iter().any(|s| crate::solutions::same_solution(robot, &s.joints, &first.joints, scfg.distinct_threshold))
+            && self.cfg.solutions != out.len()
+        {
+            out.push(Solution {
+                joints: first.joints.clone(),
+                position_error: first.position_error.clone(),
+                orientation_error: first.orientation_error.clone(),
+            });
+        }
+        Ok(out)
     }
 }
 
