@@ -1,0 +1,117 @@
+//! The swarm loop does not allocate: a run of T = 10 and a run of T = 1000 make exactly the
+//! same number of heap allocations (all buffers are allocated before the first iteration).
+//!
+//! Own test binary, because it installs a counting global allocator; a single test, so no
+//! other test thread allocates while it counts.
+
+use std::alloc::System;
+
+use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
+use swarmik::pso::{
+    BoundaryMode, MutationConfig, NoObserver, NoPolish, Objective, Polish, Swarm, SwarmConfig,
+};
+
+#[global_allocator]
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
+
+struct Sphere {
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+impl Objective for Sphere {
+    type Workspace = ();
+    fn dim(&self) -> usize {
+        self.lo.len()
+    }
+    fn lower(&self) -> &[f64] {
+        &self.lo
+    }
+    fn upper(&self) -> &[f64] {
+        &self.hi
+    }
+    fn workspace(&self) {}
+    fn evaluate(&self, _: &mut (), xs: &[f64], out: &mut [f64]) {
+        for (x, f) in xs.chunks_exact(self.dim()).zip(out) {
+            *f = x.iter().map(|v| (v - 0.3) * (v - 0.3)).sum();
+        }
+    }
+}
+
+/// A polish that does a little work without allocating.
+struct Nudge;
+
+impl<O: Objective> Polish<O> for Nudge {
+    fn every(&self) -> Option<usize> {
+        Some(7)
+    }
+    fn polish(&mut self, _obj: &O, _ws: &mut O::Workspace, x: &mut [f64]) -> f64 {
+        for v in x.iter_mut() {
+            *v = 0.9 * *v + 0.03;
+        }
+        x.iter().map(|v| (v - 0.3) * (v - 0.3)).sum()
+    }
+}
+
+fn allocations(config: &SwarmConfig, obj: &Sphere, polish: bool) -> (usize, usize) {
+    let swarm = Swarm::new(config.check().expect("valid"));
+    let region = Region::new(GLOBAL);
+    let outcome = if polish {
+        swarm.run(obj, 3, &mut NoObserver, &mut Nudge)
+    } else {
+        swarm.run(obj, 3, &mut NoObserver, &mut NoPolish)
+    }
+    .expect("run");
+    let stats = region.change();
+    drop(outcome);
+    (stats.allocations, stats.reallocations)
+}
+
+#[test]
+fn iterations_do_not_allocate() {
+    let obj = Sphere {
+        lo: vec![-5.0; 8],
+        hi: vec![5.0; 8],
+    };
+    let configs = [
+        SwarmConfig::default(),
+        SwarmConfig {
+            boundary: BoundaryMode::penalty(),
+            ..SwarmConfig::default()
+        },
+        SwarmConfig {
+            boundary: BoundaryMode::Resample,
+            ..SwarmConfig::default()
+        },
+        SwarmConfig {
+            // Mutation fires often: every 5 stalled iterations.
+            mutation: Some(MutationConfig {
+                stall_iterations: 5,
+                ..Default::default()
+            }),
+            ..SwarmConfig::default()
+        },
+        SwarmConfig {
+            max_time_ms: Some(60_000),
+            max_evaluations: Some(1 << 40),
+            ..SwarmConfig::default().with_preset("pso13").expect("preset")
+        },
+    ];
+    for (k, base) in configs.iter().enumerate() {
+        for polish in [false, true] {
+            let short = SwarmConfig {
+                iterations: 10,
+                stop_on_goal: false,
+                ..base.clone()
+            };
+            let long = SwarmConfig {
+                iterations: 1000,
+                ..short.clone()
+            };
+            let a = allocations(&short, &obj, polish);
+            let b = allocations(&long, &obj, polish);
+            assert!(a.0 > 0, "the counter counts");
+            assert_eq!(a, b, "config {k}, polish {polish}: T=10 vs T=1000");
+        }
+    }
+}
