@@ -1,5 +1,5 @@
 //! MuPSO: stagnation detection and the mutation step (spec §5, OURS reconstruction; the rule
-//! is in the paper's ref. [1], not in our copy).
+//! is in the paper's ref. \[1\], not in our copy).
 //!
 //! 1. Stagnation: the global best improved by less than `min_relative_improvement` (relative)
 //!    for `stall_iterations` iterations, or the swarm diversity (mean distance to the centroid
