@@ -220,6 +220,15 @@ fn stops_on_goal_target_and_budgets() {
     );
     assert!(o2.best_fitness < o.best_fitness);
 
+    // A goal the initial swarm already meets: no iteration runs.
+    obj.goal = Some(1e9);
+    let o = run(&swarm(|_| {}), &obj, 1);
+    assert_eq!(o.stop, StopReason::GoalReached);
+    assert_eq!(
+        (o.iterations, o.goal_iteration, o.evaluations),
+        (0, Some(0), 40)
+    );
+
     let plain = Sphere::new(4, 5.0);
     let s = swarm(|c| c.target_fitness = Some(1e-3));
     let o = run(&s, &plain, 2);

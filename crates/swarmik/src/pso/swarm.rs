@@ -329,7 +329,9 @@ impl<'a, O: Objective> Run<'a, O> {
             }
         }
         self.evaluate_swarm();
-        self.update_bests();
+        if self.update_bests() {
+            self.improved();
+        }
         self.stagnation.reset(self.gbest_f);
     }
 
