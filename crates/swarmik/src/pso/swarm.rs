@@ -338,47 +338,55 @@ impl<'a, O: Objective> Run<'a, O> {
     /// The velocity and position update of every particle, then evaluation and best update.
     fn step(&mut self, w: f64, c1: f64, c2: f64) {
         let d = self.d;
-        for i in 0..self.n {
-            let row = i * d..(i + 1) * d;
-            let x = &mut self.x[row.clone()];
-            let v = &mut self.v[row.clone()];
-            let p = &self.pbest[row];
-            for j in 0..d {
-                let r1 = self.rng.random::<f64>();
-                let r2 = self.rng.random::<f64>();
-                let vmax = self.vmax[j];
-                let mut vj = w * v[j] + c1 * r1 * (p[j] - x[j]) + c2 * r2 * (self.gbest[j] - x[j]);
+        let rng = &mut self.rng;
+        let edge = self.edge;
+        let rows = self
+            .x
+            .chunks_exact_mut(d)
+            .zip(self.v.chunks_exact_mut(d))
+            .zip(self.pbest.chunks_exact(d));
+        for ((x, v), p) in rows {
+            let coords = x
+                .iter_mut()
+                .zip(v.iter_mut())
+                .zip(p)
+                .zip(&self.gbest)
+                .zip(&self.vmax)
+                .zip(self.slo.iter().zip(&self.shi));
+            for (((((xj, vj), &pj), &gj), &vmax), (&lo, &hi)) in coords {
+                let r1 = rng.random::<f64>();
+                let r2 = rng.random::<f64>();
+                let mut vn = w * *vj + c1 * r1 * (pj - *xj) + c2 * r2 * (gj - *xj);
                 // max/min rather than clamp: a NaN velocity becomes ±v_max instead of panicking.
-                vj = vj.max(-vmax).min(vmax);
-                let mut xj = x[j] + vj;
-                let (lo, hi) = (self.slo[j], self.shi[j]);
-                if xj < lo || xj > hi {
-                    match self.edge {
+                vn = vn.max(-vmax).min(vmax);
+                let mut xn = *xj + vn;
+                if xn < lo || xn > hi {
+                    match edge {
                         Edge::Clamp => {
-                            xj = if xj < lo { lo } else { hi };
-                            vj *= -0.5;
+                            xn = if xn < lo { lo } else { hi };
+                            vn *= -0.5;
                         }
                         Edge::Reflect => {
-                            xj = if xj < lo {
-                                2.0 * lo - xj
+                            xn = if xn < lo {
+                                2.0 * lo - xn
                             } else {
-                                2.0 * hi - xj
+                                2.0 * hi - xn
                             };
-                            xj = xj.max(lo).min(hi);
-                            vj = -vj;
+                            xn = xn.max(lo).min(hi);
+                            vn = -vn;
                         }
                         Edge::Resample => {
-                            xj = lo + (hi - lo) * self.rng.random::<f64>();
-                            vj = vmax * (2.0 * self.rng.random::<f64>() - 1.0);
+                            xn = lo + (hi - lo) * rng.random::<f64>();
+                            vn = vmax * (2.0 * rng.random::<f64>() - 1.0);
                         }
                     }
                 }
                 // A NaN position (only from a NaN velocity) goes back into the box.
-                if xj.is_nan() {
-                    xj = lo;
+                if xn.is_nan() {
+                    xn = lo;
                 }
-                x[j] = xj;
-                v[j] = vj;
+                *xj = xn;
+                *vj = vn;
             }
         }
         self.evaluate_swarm();
