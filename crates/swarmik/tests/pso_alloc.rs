@@ -2,7 +2,8 @@
 //! same number of heap allocations (all buffers are allocated before the first iteration).
 //!
 //! Own test binary, because it installs a counting global allocator; a single test, so no
-//! other test thread allocates while it counts.
+//! other test thread allocates while it counts (the harness itself may, hence the minimum
+//! over a few tries).
 
 use std::alloc::System;
 
@@ -108,8 +109,14 @@ fn iterations_do_not_allocate() {
                 iterations: 1000,
                 ..short.clone()
             };
-            let a = allocations(&short, &obj, polish);
-            let b = allocations(&long, &obj, polish);
+            // The test harness's own threads may allocate while we count (e.g. its first
+            // output); that can only add, so the minimum over a few tries is the run's own
+            // count. A loop that allocated would add ~1000 allocations to every long run.
+            let a = (0..3).map(|_| allocations(&short, &obj, polish)).min();
+            let b = (0..3).map(|_| allocations(&long, &obj, polish)).min();
+            let (Some(a), Some(b)) = (a, b) else {
+                unreachable!("three tries")
+            };
             assert!(a.0 > 0, "the counter counts");
             assert_eq!(a, b, "config {k}, polish {polish}: T=10 vs T=1000");
         }
