@@ -8,11 +8,14 @@
 //! end-effector (two for the dual arm). The naive chain builds, for each DH row,
 //! `Rz(θ)·Tz(d)·Tx(a)·Rx(α)` as four `Matrix4<f64>` (sin/cos of θ from libm, of α precomputed)
 //! and multiplies them out with 4×4 products.
+//!
+//! On a shared machine, `SWARMIK_BENCH_CPU=1 cargo bench -p swarmik --bench fk` measures the
+//! benchmark thread's on-CPU time instead of wall-clock time, so time slices lost to other
+//! processes do not count (that clock advances in scheduler ticks, so it uses fewer, longer
+//! samples).
 
-// `criterion_group!` generates undocumented functions.
-#![allow(missing_docs)]
-
-use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::measurement::{Measurement, ValueFormatter};
+use criterion::{black_box, BenchmarkId, Criterion, SamplingMode, Throughput};
 use nalgebra::Matrix4;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -116,7 +119,7 @@ fn joint_vectors(robot: &Robot, n: usize) -> Vec<f64> {
         .collect()
 }
 
-fn bench_robot(c: &mut Criterion, name: &str) {
+fn bench_robot<M: Measurement>(c: &mut Criterion<M>, name: &str, on_cpu: bool) {
     let robot = robots::builtin(name).expect("built-in robot");
     let dof = robot.dof();
     let ne = robot.end_effectors().len();
@@ -139,6 +142,13 @@ fn bench_robot(c: &mut Criterion, name: &str) {
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3))
         .sample_size(40);
+    if on_cpu {
+        // The on-CPU clock advances in scheduler ticks (~4 ms): use few, long, equal samples.
+        group
+            .sampling_mode(SamplingMode::Flat)
+            .measurement_time(Duration::from_secs(6))
+            .sample_size(20);
+    }
 
     let mut ws = FkWorkspace::new(&robot);
     let mut out = vec![Frame::IDENTITY; nmax * ne];
@@ -176,10 +186,87 @@ fn bench_robot(c: &mut Criterion, name: &str) {
     group.finish();
 }
 
-fn fk_benches(c: &mut Criterion) {
-    bench_robot(c, "articulated6_big");
-    bench_robot(c, "dual_arm17");
+fn fk_benches<M: Measurement>(c: &mut Criterion<M>, on_cpu: bool) {
+    bench_robot(c, "articulated6_big", on_cpu);
+    bench_robot(c, "dual_arm17", on_cpu);
 }
 
-criterion_group!(benches, fk_benches);
-criterion_main!(benches);
+/// On-CPU time of the calling thread (Linux `/proc/thread-self/schedstat`, nanoseconds):
+/// the time the benchmark thread actually ran, unaffected by other processes competing for
+/// the cores. Selected with `SWARMIK_BENCH_CPU=1`.
+struct OnCpu;
+
+fn thread_cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .expect("SWARMIK_BENCH_CPU needs Linux /proc/thread-self/schedstat")
+}
+
+impl Measurement for OnCpu {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, i: u64) -> u64 {
+        thread_cpu_ns() - i
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &NanosFormatter
+    }
+}
+
+/// Formats nanoseconds like criterion's wall-clock formatter.
+struct NanosFormatter;
+
+impl ValueFormatter for NanosFormatter {
+    fn scale_values(&self, typical: f64, values: &mut [f64]) -> &'static str {
+        let (factor, unit) = if typical < 1e3 {
+            (1.0, "ns")
+        } else if typical < 1e6 {
+            (1e-3, "µs")
+        } else if typical < 1e9 {
+            (1e-6, "ms")
+        } else {
+            (1e-9, "s")
+        };
+        values.iter_mut().for_each(|v| *v *= factor);
+        unit
+    }
+
+    fn scale_throughputs(&self, _typical: f64, t: &Throughput, values: &mut [f64]) -> &'static str {
+        let n = match t {
+            Throughput::Elements(n) | Throughput::Bytes(n) | Throughput::BytesDecimal(n) => *n,
+        } as f64;
+        values.iter_mut().for_each(|v| *v = n * 1e9 / *v);
+        "elem/s (on-CPU)"
+    }
+
+    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+fn main() {
+    if std::env::var_os("SWARMIK_BENCH_CPU").is_some() {
+        let mut c = Criterion::default()
+            .with_measurement(OnCpu)
+            .configure_from_args();
+        fk_benches(&mut c, true);
+        c.final_summary();
+    } else {
+        let mut c = Criterion::default().configure_from_args();
+        fk_benches(&mut c, false);
+        c.final_summary();
+    }
+}

@@ -2,7 +2,7 @@
 
 use super::frame::Frame;
 use super::robot::{FixedTransform, Motion, Robot};
-use super::sincos::sin_cos;
+use super::sincos::sin_cos_lanes;
 use crate::error::Result;
 use nalgebra::DMatrix;
 
@@ -149,84 +149,167 @@ impl FrameLanes {
         }
     }
 
-    /// `self · Rz(θ)·Tz(d)` per lane; the same operations as [`Frame::rot_z_trans_z`].
     #[inline(always)]
-    fn rot_z_trans_z(&mut self, c: &L, s: &L, d: &L) {
-        for row in 0..3 {
+    fn row(&self, row: usize) -> RowLanes {
+        RowLanes {
+            x: self.r[0][row],
+            y: self.r[1][row],
+            z: self.r[2][row],
+            p: self.p[row],
+        }
+    }
+
+    #[inline(always)]
+    fn set_row(&mut self, row: usize, v: &RowLanes) {
+        self.r[0][row] = v.x;
+        self.r[1][row] = v.y;
+        self.r[2][row] = v.z;
+        self.p[row] = v.p;
+    }
+}
+
+/// One row `(x, y, z | p)` of a frame for [`LANES`] joint vectors.
+///
+/// Right-multiplying a frame by a transform acts on each of its three rows separately, so
+/// [`BatchFk`] runs the whole chain one row at a time: a row is 8 SSE registers and stays in
+/// registers from the base to the tip.
+#[derive(Debug, Clone, Copy)]
+struct RowLanes {
+    x: L,
+    y: L,
+    z: L,
+    p: L,
+}
+
+impl RowLanes {
+    /// `· Rz(θ)·Tz(d)`; the operations of [`Frame::rot_z_trans_z`] (the `d` part only when
+    /// `with_d`: adding `0·z` changes no value).
+    #[inline(always)]
+    fn rot_z_trans_z(&mut self, c: &L, s: &L, d: &L, with_d: bool) {
+        for l in 0..LANES {
+            let (x, y) = (self.x[l], self.y[l]);
+            self.x[l] = c[l] * x + s[l] * y;
+            self.y[l] = c[l] * y - s[l] * x;
+        }
+        if with_d {
             for l in 0..LANES {
-                let x = self.r[0][row][l];
-                let y = self.r[1][row][l];
-                let z = self.r[2][row][l];
-                self.r[0][row][l] = c[l] * x + s[l] * y;
-                self.r[1][row][l] = c[l] * y - s[l] * x;
-                self.p[row][l] += d[l] * z;
+                self.p[l] += d[l] * self.z[l];
             }
         }
     }
 
-    /// `self · Rz(θ)·Tz(d)` with the same θ and d in every lane.
+    /// `· Tx(a)`.
     #[inline(always)]
-    fn rot_z_trans_z_const(&mut self, c: f64, s: f64, d: f64) {
-        for row in 0..3 {
-            for l in 0..LANES {
-                let x = self.r[0][row][l];
-                let y = self.r[1][row][l];
-                let z = self.r[2][row][l];
-                self.r[0][row][l] = c * x + s * y;
-                self.r[1][row][l] = c * y - s * x;
-                self.p[row][l] += d * z;
-            }
+    fn trans_x(&mut self, a: f64) {
+        for l in 0..LANES {
+            self.p[l] += a * self.x[l];
         }
     }
 
-    /// `self · t`; the same operations as [`FixedTransform::apply`].
+    /// `· Pre` or `· Post` as planned by [`LinkOp`]. Each special case drops only products
+    /// with an exact 0 or ±1 and sums with an exact 0, so every non-zero result has the same
+    /// bits as the general formulas of [`Frame::trans_x_rot_x`] and [`Frame::compose`].
     #[inline(always)]
-    fn apply_fixed(&mut self, t: &FixedTransform) {
+    fn apply(&mut self, op: &LinkOp, t: &FixedTransform) {
+        match *op {
+            LinkOp::Identity => {}
+            LinkOp::Tx { a } => self.trans_x(a),
+            LinkOp::Quarter { a, neg } => {
+                // Rx(±π/2): y' = ±z, z' = ∓y.
+                if a != 0.0 {
+                    self.trans_x(a);
+                }
+                let (y, z) = (self.y, self.z);
+                if neg {
+                    self.y = z.map(|v| -v);
+                    self.z = y;
+                } else {
+                    self.y = z;
+                    self.z = y.map(|v| -v);
+                }
+            }
+            LinkOp::General => match *t {
+                FixedTransform::Identity => {}
+                FixedTransform::TransXRotX { a, ca, sa } => {
+                    for l in 0..LANES {
+                        let (x, y, z) = (self.x[l], self.y[l], self.z[l]);
+                        self.y[l] = ca * y + sa * z;
+                        self.z[l] = ca * z - sa * y;
+                        self.p[l] += a * x;
+                    }
+                }
+                FixedTransform::General(g) => {
+                    for l in 0..LANES {
+                        let (x, y, z) = (self.x[l], self.y[l], self.z[l]);
+                        self.x[l] = x * g.x[0] + y * g.x[1] + z * g.x[2];
+                        self.y[l] = x * g.y[0] + y * g.y[1] + z * g.y[2];
+                        self.z[l] = x * g.z[0] + y * g.z[1] + z * g.z[2];
+                        self.p[l] += x * g.p[0] + y * g.p[1] + z * g.p[2];
+                    }
+                }
+            },
+        }
+    }
+}
+
+/// How [`BatchFk`] applies one `Pre`/`Post` transform, chosen once per robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum LinkOp {
+    /// Nothing to do (identity, or `Tx(0)·Rx(0)`).
+    Identity,
+    /// `Tx(a)` (α = 0 exactly: cos α = 1, sin α = 0).
+    Tx { a: f64 },
+    /// `Tx(a)·Rx(±π/2)` (cos α = 0, sin α = ±1 exactly; `neg` for −π/2).
+    Quarter { a: f64, neg: bool },
+    /// Anything else: the general formulas.
+    General,
+}
+
+impl LinkOp {
+    fn of(t: &FixedTransform) -> LinkOp {
         match *t {
-            FixedTransform::Identity => {}
-            FixedTransform::TransXRotX { a, ca, sa } => {
-                for row in 0..3 {
-                    for l in 0..LANES {
-                        let x = self.r[0][row][l];
-                        let y = self.r[1][row][l];
-                        let z = self.r[2][row][l];
-                        self.r[1][row][l] = ca * y + sa * z;
-                        self.r[2][row][l] = ca * z - sa * y;
-                        self.p[row][l] += a * x;
-                    }
+            FixedTransform::Identity => LinkOp::Identity,
+            FixedTransform::TransXRotX { a, ca, sa } if ca == 1.0 && sa == 0.0 => {
+                if a == 0.0 {
+                    LinkOp::Identity
+                } else {
+                    LinkOp::Tx { a }
                 }
             }
-            FixedTransform::General(g) => {
-                let old = *self;
-                let cols = [g.x, g.y, g.z];
-                for row in 0..3 {
-                    for l in 0..LANES {
-                        let x = old.r[0][row][l];
-                        let y = old.r[1][row][l];
-                        let z = old.r[2][row][l];
-                        for (c, v) in cols.iter().enumerate() {
-                            self.r[c][row][l] = x * v[0] + y * v[1] + z * v[2];
-                        }
-                        self.p[row][l] += x * g.p[0] + y * g.p[1] + z * g.p[2];
-                    }
-                }
+            FixedTransform::TransXRotX { a, ca, sa } if ca == 0.0 && sa.abs() == 1.0 => {
+                LinkOp::Quarter { a, neg: sa < 0.0 }
             }
+            _ => LinkOp::General,
         }
     }
+}
+
+/// Per-segment plan of [`BatchFk`], fixed at construction.
+#[derive(Debug, Clone, Copy)]
+struct SegmentPlan {
+    pre: LinkOp,
+    post: LinkOp,
+    /// Whether `Tz(d)` is needed (d varies, or is a non-zero constant).
+    with_d: bool,
+    /// The frame is read later by an end-effector or by a child other than the next segment
+    /// (which takes it straight from the running row).
+    keep: bool,
 }
 
 /// Batch forward kinematics: many joint vectors per call, [`LANES`] at a time in a
 /// structure-of-arrays layout the compiler vectorises. Allocation-free after construction.
 ///
-/// It performs exactly the floating-point operations of [`Robot::fk_into`], so both give the
-/// same bits.
+/// Per chunk of [`LANES`] joint vectors it first computes the sine and cosine of every joint
+/// angle, then runs the chain one frame row at a time. It performs the floating-point
+/// operations of [`Robot::fk_into`] (minus products with exact zeros and ones), so both give
+/// the same values.
 #[derive(Debug, Clone)]
 pub struct BatchFk {
-    /// Lane frames of the segments some later segment or an end-effector reads.
+    /// Lane frames of the segments marked `keep`.
     frames: Vec<FrameLanes>,
-    /// `keep[i]`: segment `i`'s frame is read by an end-effector or by a child other than
-    /// segment `i + 1` (which takes it straight from the running frame).
-    keep: Vec<bool>,
+    plan: Vec<SegmentPlan>,
+    /// Per segment: `(sin θ, cos θ, d)` lanes for the current chunk.
+    scd: Vec<(L, L, L)>,
     /// Whether end-effector `k` has an identity tool.
     plain_tool: Vec<bool>,
     base: FrameLanes,
@@ -237,9 +320,10 @@ impl BatchFk {
     /// Scratch space for `robot`.
     pub fn new(robot: &Robot) -> BatchFk {
         let base = FrameLanes::splat(robot.base());
-        let n = robot.segments().len();
+        let segs = robot.segments();
+        let n = segs.len();
         let mut keep = vec![false; n];
-        for (i, s) in robot.segments().iter().enumerate() {
+        for (i, s) in segs.iter().enumerate() {
             if let Some(p) = s.parent {
                 if p + 1 != i {
                     keep[p] = true;
@@ -249,9 +333,27 @@ impl BatchFk {
         for e in robot.end_effectors() {
             keep[e.segment] = true;
         }
+        let plan = segs
+            .iter()
+            .zip(&keep)
+            .map(|(s, &keep)| SegmentPlan {
+                pre: LinkOp::of(&s.pre),
+                post: LinkOp::of(&s.post),
+                with_d: matches!(s.motion, Motion::Prismatic(_)) || s.d != 0.0,
+                keep,
+            })
+            .collect();
+        let scd = segs
+            .iter()
+            .map(|s| {
+                let (c0, s0) = s.cs0();
+                ([s0; LANES], [c0; LANES], [s.d; LANES])
+            })
+            .collect();
         BatchFk {
             frames: vec![base; n],
-            keep,
+            plan,
+            scd,
             plain_tool: robot
                 .end_effectors()
                 .iter()
@@ -298,47 +400,51 @@ impl BatchFk {
 
     fn eval_chunk(&mut self, robot: &Robot, qs: &[f64], m: usize) {
         let dof = self.dof;
-        let mut cur = self.base;
-        // The segment whose frame `cur` holds.
-        let mut held: Option<usize> = None;
-        for (i, s) in robot.segments().iter().enumerate() {
-            if s.parent != held {
-                cur = match s.parent {
-                    Some(p) => self.frames[p],
-                    None => self.base,
-                };
-            }
-            cur.apply_fixed(&s.pre);
-            let (c0, s0) = s.cs0();
+        let segs = robot.segments();
+        // Phase 1: sin and cos of every revolute joint angle, d of every prismatic joint.
+        // These are independent of each other and of the frames, so they pipeline well.
+        for (s, scd) in segs.iter().zip(self.scd.iter_mut()) {
             match s.motion {
-                Motion::Fixed => cur.rot_z_trans_z_const(c0, s0, s.d),
+                Motion::Fixed => {}
                 Motion::Revolute(j) => {
                     let mut q = [0.0; LANES];
                     for (l, ql) in q.iter_mut().enumerate().take(m) {
                         *ql = qs[l * dof + j];
                     }
-                    let mut c = [0.0; LANES];
-                    let mut sn = [0.0; LANES];
-                    for l in 0..LANES {
-                        let (ss, cc) = sin_cos(s.theta + q[l]);
-                        c[l] = cc;
-                        sn[l] = ss;
+                    for ql in q.iter_mut() {
+                        *ql += s.theta;
                     }
-                    cur.rot_z_trans_z(&c, &sn, &[s.d; LANES]);
+                    (scd.0, scd.1) = sin_cos_lanes(&q);
                 }
                 Motion::Prismatic(j) => {
-                    let mut d = [s.d; LANES];
-                    for (l, dl) in d.iter_mut().enumerate().take(m) {
-                        *dl += qs[l * dof + j];
+                    for (l, dl) in scd.2.iter_mut().enumerate().take(m) {
+                        *dl = s.d + qs[l * dof + j];
                     }
-                    cur.rot_z_trans_z(&[c0; LANES], &[s0; LANES], &d);
                 }
             }
-            cur.apply_fixed(&s.post);
-            if self.keep[i] {
-                self.frames[i] = cur;
+        }
+        // Phase 2: the chain, parents first, one frame row at a time.
+        for row in 0..3 {
+            let mut cur = self.base.row(row);
+            // The segment whose frame `cur` holds.
+            let mut held: Option<usize> = None;
+            for (i, s) in segs.iter().enumerate() {
+                if s.parent != held {
+                    cur = match s.parent {
+                        Some(p) => self.frames[p].row(row),
+                        None => self.base.row(row),
+                    };
+                }
+                let plan = &self.plan[i];
+                let (sn, cs, d) = &self.scd[i];
+                cur.apply(&plan.pre, &s.pre);
+                cur.rot_z_trans_z(cs, sn, d, plan.with_d);
+                cur.apply(&plan.post, &s.post);
+                if plan.keep {
+                    self.frames[i].set_row(row, &cur);
+                }
+                held = Some(i);
             }
-            held = Some(i);
         }
     }
 }

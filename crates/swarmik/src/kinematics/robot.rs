@@ -77,8 +77,11 @@ pub enum FixedTransform {
 
 impl FixedTransform {
     /// `Tx(a)·Rx(α)` from the DH link length and twist.
+    ///
+    /// A twist within a few ulp of a multiple of π/2 (the paper's ±π/2 rows) is taken as that
+    /// exact quarter turn: `cos α` and `sin α` are then exactly 0 or ±1.
     pub fn dh_link(a: f64, alpha: f64) -> FixedTransform {
-        let (sa, ca) = sin_cos(alpha);
+        let (sa, ca) = sin_cos_snapped(alpha);
         FixedTransform::TransXRotX { a, ca, sa }
     }
 
@@ -95,6 +98,24 @@ impl FixedTransform {
     /// As a frame.
     pub fn to_frame(&self) -> Frame {
         self.apply(&Frame::IDENTITY)
+    }
+}
+
+/// `(sin x, cos x)` for a constant angle of the model. An angle within 4 ulp of a multiple of
+/// π/2 is taken as that multiple, so the paper's `±1.5707963267948966` twists give exact 0 and
+/// ±1 (instead of cos = 6.1e-17): the frames then meet at exact right angles, as printed.
+pub(crate) fn sin_cos_snapped(x: f64) -> (f64, f64) {
+    use std::f64::consts::FRAC_PI_2;
+    let k = (x / FRAC_PI_2).round();
+    if x.is_finite() && (x - k * FRAC_PI_2).abs() <= 4.0 * f64::EPSILON * x.abs().max(1.0) {
+        match (k as i64).rem_euclid(4) {
+            0 => (0.0, 1.0),
+            1 => (1.0, 0.0),
+            2 => (0.0, -1.0),
+            _ => (-1.0, 0.0),
+        }
+    } else {
+        sin_cos(x)
     }
 }
 
@@ -171,7 +192,7 @@ impl Segment {
         motion: Motion,
         post: FixedTransform,
     ) -> Segment {
-        let (s, c) = sin_cos(theta);
+        let (s, c) = sin_cos_snapped(theta);
         Segment {
             name: name.into(),
             parent,

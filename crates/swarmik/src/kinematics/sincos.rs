@@ -3,11 +3,11 @@
 //! Forward kinematics spends much of its time in `sin` and `cos` of the joint angles. The
 //! platform `libm` is accurate but opaque to the vectoriser and may differ between
 //! platforms. This version reduces the angle by π/2 (Cody–Waite, two-part constant, exact for
-//! the small quadrant counts of joint angles) and evaluates the Cephes minimax polynomials on
-//! [−π/4, π/4]. It uses only IEEE-754 `+ − ×` and bit operations — the quadrant count is
-//! rounded with the `1.5·2⁵²` trick and read from the mantissa bits, the quadrant fix-up is
-//! done with masks and sign-bit flips — so it is deterministic on every platform, has no
-//! branch and no call, and a loop over lanes vectorises on baseline x86-64 (SSE2). The error
+//! the small quadrant counts of joint angles) and evaluates the Cephes minimax polynomials (Estrin's scheme) on
+//! [−π/4, π/4]. It uses only IEEE-754 `+ − ×` and `abs` — the quadrant count is rounded with
+//! the `1.5·2⁵²` trick and the quadrant fix-up is a product with exact 0/±1 factors — so it is
+//! deterministic on every platform, has no branch, no call and no integer conversion, and a
+//! loop over lanes vectorises on baseline x86-64 (SSE2). The error
 //! is within 2 ulp of the true value for |x| < 1e5 (tested against `f64::sin_cos`). Non-finite
 //! input gives NaN.
 
@@ -39,31 +39,72 @@ const C: [f64; 6] = [
     4.166_666_666_666_659_292_18e-2,
 ];
 
+/// The two degree-5 polynomials in `z = r²`, by Estrin's scheme (three independent pairs
+/// joined by `z²` and `z⁴`: half the dependency chain of Horner's rule).
+#[inline(always)]
+fn polys(z: f64) -> (f64, f64) {
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let ps = (S[4] * z + S[5]) + z2 * (S[2] * z + S[3]) + z4 * (S[0] * z + S[1]);
+    let pc = (C[4] * z + C[5]) + z2 * (C[2] * z + C[3]) + z4 * (C[0] * z + C[1]);
+    (ps, pc)
+}
+
 /// Returns `(sin x, cos x)`.
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     let y = x * FRAC_2_PI + ROUND_MAGIC;
     let k = y - ROUND_MAGIC;
-    // The low bits of y's mantissa are k mod 2^51 (two's complement), so n & 3 = k mod 4.
-    let n = y.to_bits();
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
     let z = r * r;
-    let ps = ((((S[0] * z + S[1]) * z + S[2]) * z + S[3]) * z + S[4]) * z + S[5];
+    let (ps, pc) = polys(z);
     let s = r + r * z * ps;
-    let pc = ((((C[0] * z + C[1]) * z + C[2]) * z + C[3]) * z + C[4]) * z + C[5];
     let c = 1.0 - 0.5 * z + z * z * pc;
-    // x = k·π/2 + r: quadrant q = k mod 4 gives
-    //   q = 0: ( s,  c)   q = 1: ( c, −s)   q = 2: (−s, −c)   q = 3: (−c,  s).
-    let swap = 0u64.wrapping_sub(n & 1); // all ones for odd q
-    let (sb, cb) = (s.to_bits(), c.to_bits());
-    let sin_mag = (sb & !swap) | (cb & swap);
-    let cos_mag = (cb & !swap) | (sb & swap);
-    let sin_sign = (n & 2) << 62; // q = 2, 3
-    let cos_sign = (n.wrapping_add(1) & 2) << 62; // q = 1, 2
-    (
-        f64::from_bits(sin_mag ^ sin_sign),
-        f64::from_bits(cos_mag ^ cos_sign),
-    )
+    // x = k·π/2 + r = h·π + δ·π/2 + r with h = round(k/2), δ = k − 2h ∈ {−1, 0, 1}:
+    //   sin x = (−1)^h · (s·[δ = 0] + c·δ),   cos x = (−1)^h · (c·[δ = 0] − s·δ).
+    // Every factor is an exact 0 or ±1, so the result is exactly ±s or ±c. Only float
+    // arithmetic (no integer conversion), so a loop over lanes vectorises.
+    let h = (k * 0.5 + ROUND_MAGIC) - ROUND_MAGIC;
+    let delta = k - 2.0 * h;
+    let even = 1.0 - delta * delta;
+    let h2 = (h * 0.5 + ROUND_MAGIC) - ROUND_MAGIC;
+    let sign = 1.0 - 2.0 * (h - 2.0 * h2).abs();
+    (sign * (s * even + c * delta), sign * (c * even - s * delta))
+}
+
+/// `(sin x, cos x)` of every lane, with exactly the operations of [`sin_cos`] (so the same
+/// bits), written stage by stage over the whole array so that each stage is one packed
+/// instruction per register on SSE2.
+#[inline(always)]
+pub(crate) fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+    let mut k = [0.0; N];
+    let mut r = [0.0; N];
+    let mut z = [0.0; N];
+    for l in 0..N {
+        k[l] = (x[l] * FRAC_2_PI + ROUND_MAGIC) - ROUND_MAGIC;
+        r[l] = (x[l] - k[l] * PIO2_HI) - k[l] * PIO2_LO;
+        z[l] = r[l] * r[l];
+    }
+    let mut s = [0.0; N];
+    let mut c = [0.0; N];
+    for l in 0..N {
+        let zl = z[l];
+        let (ps, pc) = polys(zl);
+        s[l] = r[l] + r[l] * zl * ps;
+        c[l] = 1.0 - 0.5 * zl + zl * zl * pc;
+    }
+    let mut sin = [0.0; N];
+    let mut cos = [0.0; N];
+    for l in 0..N {
+        let h = (k[l] * 0.5 + ROUND_MAGIC) - ROUND_MAGIC;
+        let delta = k[l] - 2.0 * h;
+        let even = 1.0 - delta * delta;
+        let h2 = (h * 0.5 + ROUND_MAGIC) - ROUND_MAGIC;
+        let sign = 1.0 - 2.0 * (h - 2.0 * h2).abs();
+        sin[l] = sign * (s[l] * even + c[l] * delta);
+        cos[l] = sign * (c[l] * even - s[l] * delta);
+    }
+    (sin, cos)
 }
 
 #[cfg(test)]
@@ -107,6 +148,20 @@ mod tests {
                     "cos({x}) = {c}, libm {c0}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn lanes_give_the_same_bits_as_scalar() {
+        let xs: [f64; 8] = [-3.0, -1.5707963267948966, -0.7, -1e-300, 0.0, 0.4, 2.2, 1e4];
+        let (s, c) = sin_cos_lanes(&xs);
+        for (l, &x) in xs.iter().enumerate() {
+            let (s0, c0) = sin_cos(x);
+            assert_eq!(
+                (s[l].to_bits(), c[l].to_bits()),
+                (s0.to_bits(), c0.to_bits()),
+                "x = {x}"
+            );
         }
     }
 
