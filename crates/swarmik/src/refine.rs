@@ -375,9 +375,10 @@ fn cholesky_in_place(m: &mut [f64], n: usize) -> bool {
         }
         let d = d.sqrt();
         row_j[j] = d;
+        let inv = 1.0 / d;
         let row_j = &row_j[..j];
         for row_i in tail.chunks_exact_mut(n) {
-            row_i[j] = (row_i[j] - dot(&row_i[..j], row_j)) / d;
+            row_i[j] = (row_i[j] - dot(&row_i[..j], row_j)) * inv;
         }
     }
     true
@@ -430,7 +431,11 @@ fn normal_equations(ws: &mut RefineWorkspace) {
 /// Solves the damped, active-set-reduced system for `ws.delta`; false if not solvable.
 fn damped_step(ws: &mut RefineWorkspace, q: &[f64], mu: f64) -> bool {
     let n = ws.dof;
-    ws.free.fill(true);
+    // Joints on a bound that the gradient pushes outwards start fixed (saves re-solves).
+    for j in 0..n {
+        ws.free[j] =
+            !((q[j] <= ws.lower[j] && ws.g[j] < 0.0) || (q[j] >= ws.upper[j] && ws.g[j] > 0.0));
+    }
     // At most n rounds: each round fixes at least one more joint or ends.
     for _ in 0..=n {
         ws.m.copy_from_slice(&ws.a);
