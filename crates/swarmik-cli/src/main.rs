@@ -2,10 +2,12 @@
 //! library function, and prints the result.
 
 mod args;
+mod cmd_bench;
 mod cmd_experiment;
 mod cmd_fk;
 mod cmd_robots;
 mod cmd_solve;
+mod cmd_track;
 mod targets;
 
 use clap::{Parser, Subcommand};
@@ -27,6 +29,10 @@ enum Command {
     Fk(cmd_fk::FkArgs),
     /// Inverse kinematics: find joints that reach a target pose (exit 0 solved, 2 not, 1 error).
     Solve(cmd_solve::SolveArgs),
+    /// Solve a trajectory of poses with warm starts and branch continuity.
+    Track(cmd_track::TrackArgs),
+    /// Benchmarks: `bench ik` runs the TRAC-IK protocol.
+    Bench(cmd_bench::BenchArgs),
     /// Reproduce the paper's experiments (Tables 7–18) with records, tables and plots.
     Experiment(cmd_experiment::ExperimentArgs),
 }
@@ -37,6 +43,8 @@ fn main() -> ExitCode {
         Command::Robots(a) => cmd_robots::run(a),
         Command::Fk(a) => cmd_fk::run(a),
         Command::Solve(a) => cmd_solve::run(a),
+        Command::Track(a) => cmd_track::run(a),
+        Command::Bench(a) => cmd_bench::run(a),
         Command::Experiment(a) => cmd_experiment::run(a),
     };
     match result {
