@@ -213,6 +213,8 @@ pub struct RefineWorkspace {
     delta: Vec<f64>,
     q_trial: Vec<f64>,
     free: Vec<bool>,
+    /// `moves[j·n_ee + k]`: joint `j` moves end-effector `k`.
+    moves: Vec<bool>,
     lower: Vec<f64>,
     upper: Vec<f64>,
 }
@@ -244,6 +246,15 @@ impl RefineWorkspace {
             delta: vec![0.0; dof],
             q_trial: vec![0.0; dof],
             free: vec![true; dof],
+            moves: {
+                let mut m = vec![false; dof * n];
+                for (k, e) in robot.end_effectors().iter().enumerate() {
+                    for &j in &e.joints {
+                        m[j * n + k] = true;
+                    }
+                }
+                m
+            },
             lower: robot.lower(),
             upper: robot.upper(),
         }
@@ -258,6 +269,14 @@ impl RefineWorkspace {
                 .iter()
                 .zip(self.lower.iter().zip(&self.upper))
                 .all(|(j, (lo, hi))| j.lower == *lo && j.upper == *hi)
+            && {
+                let ne = robot.end_effectors().len();
+                robot.end_effectors().iter().enumerate().all(|(k, e)| {
+                    e.joints.iter().all(|&j| self.moves[j * ne + k])
+                        && (0..self.dof).filter(|&j| self.moves[j * ne + k]).count()
+                            == e.joints.len()
+                })
+            }
     }
 }
 
@@ -363,39 +382,51 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
-/// In-place Cholesky factorisation of the row-major `n×n` matrix `m` (lower triangle);
-/// returns false if it is not numerically positive definite.
+/// In-place Cholesky factorisation of the symmetric row-major `n×n` matrix `m`
+/// (right-looking: each column is eliminated by contiguous row updates). On return the lower
+/// triangle holds `L` (and the upper triangle `Lᵀ`); returns false if `m` is not numerically
+/// positive definite.
 fn cholesky_in_place(m: &mut [f64], n: usize) -> bool {
     for j in 0..n {
         let (head, tail) = m.split_at_mut((j + 1) * n);
         let row_j = &mut head[j * n..];
-        let d = row_j[j] - dot(&row_j[..j], &row_j[..j]);
+        let d = row_j[j];
         if !(d > 0.0 && d.is_finite()) {
             return false;
         }
         let d = d.sqrt();
-        row_j[j] = d;
         let inv = 1.0 / d;
-        let row_j = &row_j[..j];
-        for row_i in tail.chunks_exact_mut(n) {
-            row_i[j] = (row_i[j] - dot(&row_i[..j], row_j)) * inv;
+        row_j[j] = d;
+        // Column j of L (the updated lower triangle, scaled), copied into row j (upper
+        // triangle) for contiguous access.
+        for (v, row_i) in row_j[j + 1..n].iter_mut().zip(tail.chunks_exact(n)) {
+            *v = row_i[j] * inv;
+        }
+        let row_j = &row_j[..n];
+        for (r, row_i) in tail.chunks_exact_mut(n).enumerate() {
+            let i = j + 1 + r;
+            let lij = row_j[i];
+            row_i[j] = lij;
+            if lij != 0.0 {
+                for (x, l) in row_i[j + 1..=i].iter_mut().zip(&row_j[j + 1..=i]) {
+                    *x -= lij * l;
+                }
+            }
         }
     }
     true
 }
 
-/// Solves `L Lᵀ x = b` in place (`b` becomes `x`).
+/// Solves `L Lᵀ x = b` in place (`b` becomes `x`), `l` as left by [`cholesky_in_place`].
 fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
     for (i, row) in l.chunks_exact(n).enumerate() {
         let s = b[i] - dot(&row[..i], &b[..i]);
         b[i] = s / row[i];
     }
     for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[k * n + i] * b[k];
-        }
-        b[i] = s / l[i * n + i];
+        let row = &l[i * n..(i + 1) * n];
+        let s = b[i] - dot(&row[i + 1..], &b[i + 1..]);
+        b[i] = s / row[i];
     }
 }
 
@@ -416,12 +447,29 @@ fn normal_equations(ws: &mut RefineWorkspace) {
         *r = e * s;
     }
     let n = ws.dof;
+    let ne = rows / 6;
     let js = ws.js.as_slice();
+    let rs = ws.rs.as_slice();
+    // Only the rows of end-effectors that both joints move can be non-zero (trees such as
+    // the dual arm have zero blocks).
+    let moves = &ws.moves;
     for c in 0..n {
         let col_c = &js[c * rows..(c + 1) * rows];
-        ws.g[c] = dot(col_c, ws.rs.as_slice());
+        let mut gc = 0.0;
+        for k in 0..ne {
+            if moves[c * ne + k] {
+                gc += dot(&col_c[6 * k..6 * k + 6], &rs[6 * k..6 * k + 6]);
+            }
+        }
+        ws.g[c] = gc;
         for d in 0..=c {
-            let v = dot(col_c, &js[d * rows..(d + 1) * rows]);
+            let col_d = &js[d * rows..(d + 1) * rows];
+            let mut v = 0.0;
+            for k in 0..ne {
+                if moves[c * ne + k] && moves[d * ne + k] {
+                    v += dot(&col_c[6 * k..6 * k + 6], &col_d[6 * k..6 * k + 6]);
+                }
+            }
             ws.a[c * n + d] = v;
             ws.a[d * n + c] = v;
         }
@@ -995,6 +1043,27 @@ mod tests {
         assert!((b[0] - 0.5).abs() < 1e-15 && b[1].abs() < 1e-15);
         let mut bad = vec![1.0, 2.0, 2.0, 1.0];
         assert!(!cholesky_in_place(&mut bad, 2));
+
+        // Against nalgebra on a random SPD 7×7 matrix.
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let n = 7;
+        let b = DMatrix::<f64>::from_fn(n, n, |_, _| rng.random::<f64>() - 0.5);
+        let a = &b * b.transpose() + DMatrix::<f64>::identity(n, n) * 0.1;
+        let rhs = DVector::<f64>::from_fn(n, |i, _| i as f64 - 2.0);
+        let mut m: Vec<f64> = (0..n * n).map(|k| a[(k / n, k % n)]).collect();
+        assert!(cholesky_in_place(&mut m, n));
+        let mut x = rhs.as_slice().to_vec();
+        cholesky_solve(&m, n, &mut x);
+        let expect = a.clone().cholesky().map(|c| c.solve(&rhs));
+        assert!(expect.is_some());
+        if let Some(e) = expect {
+            for i in 0..n {
+                assert!(
+                    (x[i] - e[i]).abs() < 1e-10 * (1.0 + e[i].abs()),
+                    "{x:?} vs {e}"
+                );
+            }
+        }
     }
 
     #[test]
