@@ -19,6 +19,26 @@
 //! [`solve_lm`] runs [`refine`] from `q0` (or the middle of the limits), then from uniform
 //! random joint vectors drawn from a `ChaCha8Rng` seeded with `seed`, until a run converges or
 //! the [`LmBudget`] is spent. See `docs/refinement.md` for the details and the reasoning.
+//!
+//! ```
+//! use swarmik::goal::Goal;
+//! use swarmik::refine::{refine, solve_lm, LmBudget, RefineConfig, RefineWorkspace};
+//!
+//! let robot = swarmik::robots::builtin("articulated6_big")?;
+//! let goal = Goal::from_fk(&robot, &[0.3, 0.2, -0.5, 0.4, 0.6, 0.1])?;
+//! let cfg = RefineConfig::default().check()?;
+//!
+//! // Polish one joint vector in place (e.g. a swarm particle).
+//! let mut ws = RefineWorkspace::new(&robot);
+//! let mut q = vec![0.32, 0.18, -0.52, 0.41, 0.58, 0.12];
+//! let out = refine(&robot, &goal, &mut q, &cfg, &mut ws)?;
+//! assert!(out.converged && out.position_error[0] < 1e-3);
+//!
+//! // Or solve from scratch with seeded random restarts.
+//! let report = solve_lm(&robot, &goal, None, &cfg, 42, &LmBudget::default())?;
+//! assert!(report.converged);
+//! # Ok::<(), swarmik::Error>(())
+//! ```
 
 // The loops below index several parallel arrays by joint or row; iterators would hide that.
 #![allow(clippy::needless_range_loop)]
