@@ -86,7 +86,11 @@ pub fn load_robot_with(a: &RobotArgs) -> Result<Robot> {
     let is_urdf = a.robot.to_ascii_lowercase().ends_with(".urdf");
     match (is_urdf, &a.base, &a.tip) {
         (true, Some(base), Some(tip)) => {
-            let tips: Vec<&str> = tip.split(',').map(str::trim).filter(|s| !s.is_empty()).collect();
+            let tips: Vec<&str> = tip
+                .split(',')
+                .map(str::trim)
+                .filter(|s| !s.is_empty())
+                .collect();
             if tips.is_empty() {
                 bail!("--tip is empty");
             }

@@ -56,7 +56,10 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
         bail!("--cap-ms must be positive");
     }
     let mut robots = Vec::new();
-    let names = a.robots.clone().unwrap_or_else(|| swarmik::robots::builtin_names().join(","));
+    let names = a
+        .robots
+        .clone()
+        .unwrap_or_else(|| swarmik::robots::builtin_names().join(","));
     for n in names.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         robots.push(crate::args::load_robot(n)?);
     }
@@ -68,11 +71,16 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
         })?);
     }
     if let Some(path) = &a.write_targets {
-        let mut f = std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+        let mut f = std::fs::File::create(path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
         for r in &robots {
             write_cases_jsonl(r, &make_cases(r, a.samples, a.seed), &mut f)?;
         }
-        println!("wrote {} targets per robot to {}", a.samples, path.display());
+        println!(
+            "wrote {} targets per robot to {}",
+            a.samples,
+            path.display()
+        );
         return Ok(ExitCode::SUCCESS);
     }
     let tols = parse_list(&a.tolerances, "--tolerances")?;
@@ -93,14 +101,20 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
             sc.timeout_ms = Some(a.cap_ms);
             let solver = Solver::new(sc)?;
             let mut i = 0u64;
-            let rep = run_cases(r, &cases, &cfg, &format!("swarmik {}", a.algorithm), |robot, targets, _q0, _cap| {
-                i += 1;
-                let goal = Goal::full_pose(targets.to_vec());
-                match solver.solve(robot, &goal, swarmik::seed::derive(a.seed, i)) {
-                    Ok(rep) => rep.joints,
-                    Err(_) => robot.middle(),
-                }
-            })?;
+            let rep = run_cases(
+                r,
+                &cases,
+                &cfg,
+                &format!("swarmik {}", a.algorithm),
+                |robot, targets, _q0, _cap| {
+                    i += 1;
+                    let goal = Goal::full_pose(targets.to_vec());
+                    match solver.solve(robot, &goal, swarmik::seed::derive(a.seed, i)) {
+                        Ok(rep) => rep.joints,
+                        Err(_) => robot.middle(),
+                    }
+                },
+            )?;
             println!("{}", rep.table_row());
         }
     }

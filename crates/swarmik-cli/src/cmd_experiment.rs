@@ -7,7 +7,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use swarmik_experiments::executor::SwarmExecutor;
-use swarmik_experiments::{ExperimentConfig, ExperimentKind, Progress, ReportOptions, RunOptions, Shard};
+use swarmik_experiments::{
+    ExperimentConfig, ExperimentKind, Progress, ReportOptions, RunOptions, Shard,
+};
 
 /// Arguments of `swarmik experiment`.
 #[derive(Args)]
@@ -83,7 +85,9 @@ impl Progress for Bar {
 
 fn report_options(a: &ExperimentArgs) -> ReportOptions {
     ReportOptions {
-        escaped_value: a.escaped_as_5_5.then_some(swarmik_experiments::report::PAPER_ESCAPED_VALUE),
+        escaped_value: a
+            .escaped_as_5_5
+            .then_some(swarmik_experiments::report::PAPER_ESCAPED_VALUE),
         svg: !a.no_plots,
         png: !a.no_plots,
     }
@@ -108,7 +112,13 @@ pub fn run(a: ExperimentArgs) -> Result<ExitCode> {
             for w in &s.warnings {
                 eprintln!("warning: {w}");
             }
-            println!("merged {} runs into {} ({} duplicates, {} missing)", s.records, a.out.display(), s.duplicates, s.missing);
+            println!(
+                "merged {} runs into {} ({} duplicates, {} missing)",
+                s.records,
+                a.out.display(),
+                s.duplicates,
+                s.missing
+            );
             print_report(&swarmik_experiments::report(&a.out, &report_options(&a))?);
             return Ok(ExitCode::SUCCESS);
         }
@@ -119,7 +129,10 @@ pub fn run(a: ExperimentArgs) -> Result<ExitCode> {
         _ => {}
     }
     if !a.dirs.is_empty() {
-        bail!("unexpected arguments {:?} (only `experiment merge` takes folders)", a.dirs);
+        bail!(
+            "unexpected arguments {:?} (only `experiment merge` takes folders)",
+            a.dirs
+        );
     }
     let mut cfg = ExperimentConfig {
         experiments: ExperimentKind::parse(&a.name)?,
@@ -138,16 +151,28 @@ pub fn run(a: ExperimentArgs) -> Result<ExitCode> {
         cfg.master_seed = s;
     }
     if let Some(r) = &a.robots {
-        cfg.robots = r.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect();
+        cfg.robots = r
+            .split(',')
+            .map(|s| s.trim().to_string())
+            .filter(|s| !s.is_empty())
+            .collect();
         if cfg.robots.is_empty() {
             bail!("--robots is empty");
         }
     }
     if let Some(w) = &a.w {
-        cfg.sweep_c_w = if w.trim().is_empty() { Vec::new() } else { parse_list(w, "--w")? };
+        cfg.sweep_c_w = if w.trim().is_empty() {
+            Vec::new()
+        } else {
+            parse_list(w, "--w")?
+        };
     }
     if let Some(c) = &a.c {
-        cfg.sweep_w_c = if c.trim().is_empty() { Vec::new() } else { parse_list(c, "--c")? };
+        cfg.sweep_w_c = if c.trim().is_empty() {
+            Vec::new()
+        } else {
+            parse_list(c, "--c")?
+        };
     }
     cfg.random_targets = a.random_targets;
     cfg.paper_limits = a.paper_limits;
@@ -159,8 +184,10 @@ pub fn run(a: ExperimentArgs) -> Result<ExitCode> {
     let shard = a.shard.as_deref().map(Shard::parse).transpose()?;
     let bar = ProgressBar::new(0);
     bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} runs, ETA {eta} — {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} runs, ETA {eta} — {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let opts = RunOptions {
         shard,

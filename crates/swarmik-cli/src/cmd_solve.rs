@@ -81,11 +81,15 @@ impl SolverArgs {
     pub fn config(&self, robot: &swarmik::Robot) -> Result<SolverConfig> {
         let mut overrides = toml::Table::new();
         if let Some(path) = &self.config {
-            let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-            overrides = toml::from_str(&text).with_context(|| format!("malformed config file {}", path.display()))?;
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            overrides = toml::from_str(&text)
+                .with_context(|| format!("malformed config file {}", path.display()))?;
         }
         for kv in &self.set {
-            let (k, v) = kv.split_once('=').with_context(|| format!("--set `{kv}`: expected KEY=VALUE"))?;
+            let (k, v) = kv
+                .split_once('=')
+                .with_context(|| format!("--set `{kv}`: expected KEY=VALUE"))?;
             let value: toml::Value = toml::from_str::<toml::Table>(&format!("x = {v}"))
                 .ok()
                 .and_then(|mut t| t.remove("x"))
@@ -97,16 +101,32 @@ impl SolverArgs {
             flag(&mut overrides, "algorithm", toml::Value::String(a.clone()))?;
         }
         if let Some(n) = self.swarm {
-            flag(&mut overrides, "swarm.swarm_size", toml::Value::Integer(n as i64))?;
+            flag(
+                &mut overrides,
+                "swarm.swarm_size",
+                toml::Value::Integer(n as i64),
+            )?;
         }
         if let Some(n) = self.iterations {
-            flag(&mut overrides, "swarm.iterations", toml::Value::Integer(n as i64))?;
+            flag(
+                &mut overrides,
+                "swarm.iterations",
+                toml::Value::Integer(n as i64),
+            )?;
         }
         if let Some(v) = self.position_tolerance {
-            flag(&mut overrides, "tolerances.position_m", toml::Value::Float(v))?;
+            flag(
+                &mut overrides,
+                "tolerances.position_m",
+                toml::Value::Float(v),
+            )?;
         }
         if let Some(v) = self.orientation_tolerance {
-            flag(&mut overrides, "tolerances.orientation_rad", toml::Value::Float(v))?;
+            flag(
+                &mut overrides,
+                "tolerances.orientation_rad",
+                toml::Value::Float(v),
+            )?;
         }
         if let Some(v) = self.timeout_ms {
             flag(&mut overrides, "timeout_ms", toml::Value::Float(v))?;
@@ -115,7 +135,9 @@ impl SolverArgs {
             let k: i64 = if s == "all" {
                 0
             } else {
-                let k: i64 = s.parse().with_context(|| format!("--solutions `{s}`: expected a number or `all`"))?;
+                let k: i64 = s
+                    .parse()
+                    .with_context(|| format!("--solutions `{s}`: expected a number or `all`"))?;
                 if k < 1 {
                     bail!("--solutions must be at least 1 (or `all`), got {k}");
                 }
@@ -125,7 +147,11 @@ impl SolverArgs {
         }
         if let Some(n) = &self.near {
             let q = parse_joints(robot, n, false, false).context("--near")?;
-            flag(&mut overrides, "near", toml::Value::Array(q.into_iter().map(toml::Value::Float).collect()))?;
+            flag(
+                &mut overrides,
+                "near",
+                toml::Value::Array(q.into_iter().map(toml::Value::Float).collect()),
+            )?;
         }
         Ok(SolverConfig::from_overrides(overrides)?)
     }
@@ -153,13 +179,17 @@ pub fn run(a: SolveArgs) -> Result<ExitCode> {
         let q = parse_joints(&robot, j, a.degrees, false).context("--target-joints")?;
         Goal::from_fk(&robot, &q)?
     } else if let Some(p) = &a.target {
-        let text = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
-        let v: Value = serde_json::from_str(&text).with_context(|| format!("{} is not valid JSON", p.display()))?;
+        let text =
+            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+        let v: Value = serde_json::from_str(&text)
+            .with_context(|| format!("{} is not valid JSON", p.display()))?;
         goal_from_json(&robot, &v).with_context(|| format!("target in {}", p.display()))?
     } else {
         match robot.ideal_joints() {
             Some(q) => Goal::from_fk(&robot, q)?,
-            None => bail!("give a target: --target-joints, --target FILE.json or --targets FILE.jsonl"),
+            None => {
+                bail!("give a target: --target-joints, --target FILE.json or --targets FILE.jsonl")
+            }
         }
     };
     let r = solver.solve(&robot, &goal, a.solver.seed)?;
@@ -168,26 +198,43 @@ pub fn run(a: SolveArgs) -> Result<ExitCode> {
     } else {
         print_human(&robot, &r);
     }
-    Ok(if r.success { ExitCode::SUCCESS } else { ExitCode::from(2) })
+    Ok(if r.success {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(2)
+    })
 }
 
 fn print_human(robot: &swarmik::Robot, r: &SolveReport) {
-    println!("robot {} ({} DOF, lengths in {}), algorithm {}", robot.name(), robot.dof(), robot.unit(), r.algorithm);
+    println!(
+        "robot {} ({} DOF, lengths in {}), algorithm {}",
+        robot.name(),
+        robot.dof(),
+        robot.unit(),
+        r.algorithm
+    );
     println!("success: {}   stop: {}", r.success, r.stop);
     let js: Vec<String> = r
         .joints
         .iter()
         .zip(robot.joints())
         .map(|(v, j)| match j.kind {
-            swarmik::kinematics::JointKind::Revolute => format!("{}={:.6}°", j.name, v.to_degrees()),
-            swarmik::kinematics::JointKind::Prismatic => format!("{}={:.6}{}", j.name, v, robot.unit()),
+            swarmik::kinematics::JointKind::Revolute => {
+                format!("{}={:.6}°", j.name, v.to_degrees())
+            }
+            swarmik::kinematics::JointKind::Prismatic => {
+                format!("{}={:.6}{}", j.name, v, robot.unit())
+            }
         })
         .collect();
     println!("joints: {}", js.join(" "));
     for (k, e) in robot.end_effectors().iter().enumerate() {
         println!(
             "  {}: position error {:.3e} {}, orientation error {:.3e} rad",
-            e.name, r.position_error[k], robot.unit(), r.orientation_error[k]
+            e.name,
+            r.position_error[k],
+            robot.unit(),
+            r.orientation_error[k]
         );
     }
     println!(
@@ -197,13 +244,25 @@ fn print_human(robot: &swarmik::Robot, r: &SolveReport) {
     if r.solutions.len() > 1 {
         println!("{} distinct solutions:", r.solutions.len());
         for s in &r.solutions {
-            println!("  {:?}", s.joints.iter().map(|v| (v * 1e6).round() / 1e6).collect::<Vec<_>>());
+            println!(
+                "  {:?}",
+                s.joints
+                    .iter()
+                    .map(|v| (v * 1e6).round() / 1e6)
+                    .collect::<Vec<_>>()
+            );
         }
     }
 }
 
-fn solve_many(robot: &swarmik::Robot, solver: &Solver, path: &PathBuf, seed: u64) -> Result<ExitCode> {
-    let file = std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+fn solve_many(
+    robot: &swarmik::Robot,
+    solver: &Solver,
+    path: &PathBuf,
+    seed: u64,
+) -> Result<ExitCode> {
+    let file =
+        std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut lines = Vec::new();
     for (i, l) in std::io::BufReader::new(file).lines().enumerate() {
         let l = l.with_context(|| format!("{}: cannot read line {}", path.display(), i + 1))?;

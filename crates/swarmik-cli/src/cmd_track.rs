@@ -39,20 +39,30 @@ pub struct TrackArgs {
 /// Solves the path; one JSON line per pose, then a summary line.
 pub fn run(a: TrackArgs) -> Result<ExitCode> {
     let robot = load_robot_with(&a.robot)?;
-    let file = std::fs::File::open(&a.path).with_context(|| format!("cannot read {}", a.path.display()))?;
+    let file = std::fs::File::open(&a.path)
+        .with_context(|| format!("cannot read {}", a.path.display()))?;
     let mut goals = Vec::new();
     for (i, l) in std::io::BufReader::new(file).lines().enumerate() {
         let l = l.with_context(|| format!("{}: cannot read line {}", a.path.display(), i + 1))?;
         if l.trim().is_empty() {
             continue;
         }
-        let v: Value = serde_json::from_str(&l).with_context(|| format!("{}: line {}: malformed JSON", a.path.display(), i + 1))?;
-        goals.push(goal_from_json(&robot, &v).with_context(|| format!("{}: line {}", a.path.display(), i + 1))?);
+        let v: Value = serde_json::from_str(&l)
+            .with_context(|| format!("{}: line {}: malformed JSON", a.path.display(), i + 1))?;
+        goals.push(
+            goal_from_json(&robot, &v)
+                .with_context(|| format!("{}: line {}", a.path.display(), i + 1))?,
+        );
     }
     if goals.is_empty() {
         anyhow::bail!("{} holds no poses", a.path.display());
     }
-    let start = a.start.as_deref().map(|s| parse_joints(&robot, s, false, false)).transpose().context("--start")?;
+    let start = a
+        .start
+        .as_deref()
+        .map(|s| parse_joints(&robot, s, false, false))
+        .transpose()
+        .context("--start")?;
     let rc = RefineConfig {
         position_tolerance: Some(robot.unit().from_metres(a.position_tolerance)),
         orientation_tolerance: a.orientation_tolerance,
@@ -78,7 +88,14 @@ pub fn run(a: TrackArgs) -> Result<ExitCode> {
                "discontinuities": rep.discontinuities, "unit": robot.unit().symbol()})
     );
     for &i in &rep.discontinuities {
-        eprintln!("warning: pose {i}: continuity impossible (step above {} or not reached)", a.max_step);
+        eprintln!(
+            "warning: pose {i}: continuity impossible (step above {} or not reached)",
+            a.max_step
+        );
     }
-    Ok(if rep.all_converged && rep.discontinuities.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(2) })
+    Ok(if rep.all_converged && rep.discontinuities.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(2)
+    })
 }

@@ -12,7 +12,9 @@ use swarmik::{Frame, Robot};
 
 /// Builds a goal from one JSON target value.
 pub fn goal_from_json(robot: &Robot, v: &Value) -> Result<Goal> {
-    let obj = v.as_object().ok_or_else(|| anyhow!("a target must be a JSON object with `poses` or `joints`"))?;
+    let obj = v
+        .as_object()
+        .ok_or_else(|| anyhow!("a target must be a JSON object with `poses` or `joints`"))?;
     for k in obj.keys() {
         if !["poses", "joints", "position_only", "axis_tolerance", "id"].contains(&k.as_str()) {
             bail!("unknown target field `{k}` (expected poses, joints, position_only, axis_tolerance, id)");
@@ -27,8 +29,13 @@ pub fn goal_from_json(robot: &Robot, v: &Value) -> Result<Goal> {
             robot.fk(&q)?
         }
         (Some(p), None) => {
-            let list = p.as_array().ok_or_else(|| anyhow!("`poses` must be a list of 4×4 matrices"))?;
-            list.iter().enumerate().map(|(i, m)| matrix(m).with_context(|| format!("poses[{i}]"))).collect::<Result<_>>()?
+            let list = p
+                .as_array()
+                .ok_or_else(|| anyhow!("`poses` must be a list of 4×4 matrices"))?;
+            list.iter()
+                .enumerate()
+                .map(|(i, m)| matrix(m).with_context(|| format!("poses[{i}]")))
+                .collect::<Result<_>>()?
         }
     };
     let position_only = match obj.get("position_only") {
@@ -40,7 +47,9 @@ pub fn goal_from_json(robot: &Robot, v: &Value) -> Result<Goal> {
         None => None,
         Some(t) => {
             let v = numbers(t, "axis_tolerance")?;
-            let arr: [f64; 6] = v.try_into().map_err(|_| anyhow!("`axis_tolerance` needs 6 numbers [x, y, z, rx, ry, rz]"))?;
+            let arr: [f64; 6] = v
+                .try_into()
+                .map_err(|_| anyhow!("`axis_tolerance` needs 6 numbers [x, y, z, rx, ry, rz]"))?;
             Some(arr)
         }
     };
@@ -49,7 +58,11 @@ pub fn goal_from_json(robot: &Robot, v: &Value) -> Result<Goal> {
             .into_iter()
             .map(|pose| EeTarget {
                 pose,
-                mode: if position_only { GoalMode::PositionOnly } else { GoalMode::FullPose },
+                mode: if position_only {
+                    GoalMode::PositionOnly
+                } else {
+                    GoalMode::FullPose
+                },
                 axis_tolerance,
             })
             .collect(),
@@ -59,11 +72,15 @@ pub fn goal_from_json(robot: &Robot, v: &Value) -> Result<Goal> {
 }
 
 fn numbers(v: &Value, what: &str) -> Result<Vec<f64>> {
-    let a = v.as_array().ok_or_else(|| anyhow!("`{what}` must be a list of numbers"))?;
+    let a = v
+        .as_array()
+        .ok_or_else(|| anyhow!("`{what}` must be a list of numbers"))?;
     a.iter()
         .enumerate()
         .map(|(i, x)| {
-            let f = x.as_f64().ok_or_else(|| anyhow!("`{what}`[{i}] is not a number: {x}"))?;
+            let f = x
+                .as_f64()
+                .ok_or_else(|| anyhow!("`{what}`[{i}] is not a number: {x}"))?;
             if !f.is_finite() {
                 bail!("`{what}`[{i}] is not finite");
             }
@@ -73,11 +90,21 @@ fn numbers(v: &Value, what: &str) -> Result<Vec<f64>> {
 }
 
 fn matrix(v: &Value) -> Result<Frame> {
-    let rows = v.as_array().ok_or_else(|| anyhow!("a pose must be a 4×4 row-major matrix"))?;
+    let rows = v
+        .as_array()
+        .ok_or_else(|| anyhow!("a pose must be a 4×4 row-major matrix"))?;
     if rows.len() != 4 && rows.len() != 3 {
-        bail!("a pose must have 4 rows (or 3 rows of a 3×4 matrix), got {}", rows.len());
+        bail!(
+            "a pose must have 4 rows (or 3 rows of a 3×4 matrix), got {}",
+            rows.len()
+        );
     }
-    let mut m = [[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]];
+    let mut m = [
+        [0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ];
     for (i, r) in rows.iter().enumerate() {
         let r = numbers(r, &format!("row {i}"))?;
         if r.len() != 4 {

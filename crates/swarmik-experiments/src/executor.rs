@@ -16,8 +16,8 @@ use swarmik::goal::Goal;
 use swarmik::kinematics::JointKind;
 use swarmik::objective::{PoseObjective, Tolerances, DEFAULT_LAMBDA_M_PER_RAD};
 use swarmik::pso::{
-    preset, preset_with_range, BoundaryMode, CurveRecorder, InertiaLaw, MldiwVariant, NoObserver, Schedule, Swarm,
-    SwarmConfig,
+    preset, preset_with_range, BoundaryMode, CurveRecorder, InertiaLaw, MldiwVariant, NoObserver,
+    Schedule, Swarm, SwarmConfig,
 };
 use swarmik::Robot;
 
@@ -47,8 +47,16 @@ impl SwarmExecutor {
     }
 
     /// The swarm configuration of a cell.
-    pub fn swarm_config(cell: &Cell, iterations: usize, swarm: usize, paper_limits: bool) -> Result<SwarmConfig, String> {
-        let p = |k: &str| cell.param(k).ok_or_else(|| format!("cell `{}` lacks parameter `{k}`", cell.label));
+    pub fn swarm_config(
+        cell: &Cell,
+        iterations: usize,
+        swarm: usize,
+        paper_limits: bool,
+    ) -> Result<SwarmConfig, String> {
+        let p = |k: &str| {
+            cell.param(k)
+                .ok_or_else(|| format!("cell `{}` lacks parameter `{k}`", cell.label))
+        };
         let alg = cell.algorithm.as_str();
         let preset = match alg {
             "pso" => swarmik::pso::Preset {
@@ -57,8 +65,11 @@ impl SwarmExecutor {
             },
             "spso" | "mupso" => preset(alg).map_err(|e| e.to_string())?,
             _ => {
-                let mut pr = preset_with_range(alg, p("w_start")?, p("w_end")?).map_err(|e| e.to_string())?;
-                if let (Some(v), InertiaLaw::Mldiw { variant, .. }) = (cell.param("variant"), &mut pr.schedule.inertia) {
+                let mut pr = preset_with_range(alg, p("w_start")?, p("w_end")?)
+                    .map_err(|e| e.to_string())?;
+                if let (Some(v), InertiaLaw::Mldiw { variant, .. }) =
+                    (cell.param("variant"), &mut pr.schedule.inertia)
+                {
                     *variant = match v as u32 {
                         1 => MldiwVariant::Mldiw1,
                         2 => MldiwVariant::Mldiw2,
@@ -68,7 +79,9 @@ impl SwarmExecutor {
                         other => return Err(format!("MLDIW variant {other} does not exist (1–5)")),
                     };
                 }
-                if let (Some(v), InertiaLaw::Nldiw { n, .. }) = (cell.param("n"), &mut pr.schedule.inertia) {
+                if let (Some(v), InertiaLaw::Nldiw { n, .. }) =
+                    (cell.param("n"), &mut pr.schedule.inertia)
+                {
                     *n = v;
                 }
                 pr
@@ -79,7 +92,11 @@ impl SwarmExecutor {
             iterations,
             schedule: preset.schedule,
             mutation: preset.mutation,
-            boundary: if paper_limits { BoundaryMode::penalty() } else { BoundaryMode::Clamp },
+            boundary: if paper_limits {
+                BoundaryMode::penalty()
+            } else {
+                BoundaryMode::Clamp
+            },
             // The paper runs every swarm for the full T iterations; the iteration at which the
             // tolerances were first met is recorded as `goal_iteration`.
             stop_on_goal: false,
@@ -90,13 +107,19 @@ impl SwarmExecutor {
     /// The target joints of a run.
     pub fn target_joints(robot: &Robot, target: &TargetChoice) -> Result<Vec<f64>, String> {
         match target {
-            TargetChoice::Ideal => robot
-                .ideal_joints()
-                .map(<[f64]>::to_vec)
-                .ok_or_else(|| format!("robot `{}` has no ideal_joints for the ideal target", robot.name())),
+            TargetChoice::Ideal => robot.ideal_joints().map(<[f64]>::to_vec).ok_or_else(|| {
+                format!(
+                    "robot `{}` has no ideal_joints for the ideal target",
+                    robot.name()
+                )
+            }),
             TargetChoice::Random { seed } => {
                 let mut rng = ChaCha8Rng::seed_from_u64(*seed);
-                Ok(robot.joints().iter().map(|j| j.lower + (j.upper - j.lower) * rng.random::<f64>()).collect())
+                Ok(robot
+                    .joints()
+                    .iter()
+                    .map(|j| j.lower + (j.upper - j.lower) * rng.random::<f64>())
+                    .collect())
             }
         }
     }
@@ -110,14 +133,24 @@ impl Executor for SwarmExecutor {
             .ok_or_else(|| format!("robot `{}` was not loaded", spec.cell.robot))?;
         let q_star = Self::target_joints(robot, &spec.target)?;
         let goal = Goal::from_fk(robot, &q_star).map_err(|e| e.to_string())?;
-        let obj = PoseObjective::new(robot, goal, self.lambda_m_per_rad, self.tolerances).map_err(|e| e.to_string())?;
+        let obj = PoseObjective::new(robot, goal, self.lambda_m_per_rad, self.tolerances)
+            .map_err(|e| e.to_string())?;
         let cfg = Self::swarm_config(spec.cell, spec.iterations, spec.swarm, self.paper_limits)?;
         let swarm = Swarm::new(cfg.check().map_err(|e| e.to_string())?);
-        let mut curve = CurveRecorder::with_capacity(if spec.record_curve { spec.iterations + 1 } else { 0 });
+        let mut curve = CurveRecorder::with_capacity(if spec.record_curve {
+            spec.iterations + 1
+        } else {
+            0
+        });
         let out = if spec.record_curve {
             swarm.run(&obj, spec.seed, &mut curve, &mut swarmik::pso::NoPolish)
         } else {
-            swarm.run(&obj, spec.seed, &mut NoObserver, &mut swarmik::pso::NoPolish)
+            swarm.run(
+                &obj,
+                spec.seed,
+                &mut NoObserver,
+                &mut swarmik::pso::NoPolish,
+            )
         }
         .map_err(|e| e.to_string())?;
         let mut ws = swarmik::pso::Objective::workspace(&obj);
@@ -133,7 +166,11 @@ impl Executor for SwarmExecutor {
             evaluations: out.evaluations,
             time_us: out.elapsed.as_micros() as u64,
             stop: format!("{:?}", out.stop),
-            prismatic: robot.joints().iter().map(|j| j.kind == JointKind::Prismatic).collect(),
+            prismatic: robot
+                .joints()
+                .iter()
+                .map(|j| j.kind == JointKind::Prismatic)
+                .collect(),
             joints: out.best,
             target_joints: Some(q_star),
             escaped_but_failed: out.mutations > 0 && !rep.success,

@@ -15,8 +15,8 @@ use crate::goal::Goal;
 use crate::kinematics::Robot;
 use crate::objective::{PoseObjective, PoseWorkspace, Tolerances, DEFAULT_LAMBDA_M_PER_RAD};
 use crate::pso::{
-    preset_names, NoObserver, NoPolish, Objective, Observer, Polish, StopReason, Swarm, SwarmConfig,
-    SwarmOutcome,
+    preset_names, NoObserver, NoPolish, Objective, Observer, Polish, StopReason, Swarm,
+    SwarmConfig, SwarmOutcome,
 };
 use crate::refine::{refine_checked, RefineConfig, RefineWorkspace, ValidRefineConfig};
 use serde::{Deserialize, Serialize};
@@ -38,15 +38,18 @@ pub fn algorithm_names() -> Vec<String> {
 pub struct HybridConfig {
     /// Polish the swarm's global best by LM every this many iterations.
     pub polish_every: usize,
-    /// Largest number of swarm restarts (each with its own derived seed).
+    /// Largest number of rounds (each: LM restarts, then a memetic swarm).
     pub max_attempts: usize,
+    /// LM starts per round (the first round's first start is the start point).
+    pub lm_attempts: usize,
 }
 
 impl Default for HybridConfig {
     fn default() -> Self {
         HybridConfig {
-            polish_every: 5,
-            max_attempts: 50,
+            polish_every: 10,
+            max_attempts: 100,
+            lm_attempts: 8,
         }
     }
 }
@@ -86,7 +89,7 @@ impl SolverConfig {
         let swarm = match name.as_str() {
             "hybrid" => SwarmConfig {
                 swarm_size: 20,
-                iterations: 100,
+                iterations: 30,
                 ..SwarmConfig::default()
             },
             "lm" => SwarmConfig::default(),
@@ -118,7 +121,11 @@ impl SolverConfig {
         let algorithm = match overrides.get("algorithm") {
             None => "hybrid".to_string(),
             Some(toml::Value::String(s)) => s.clone(),
-            Some(v) => return Err(Error::InvalidConfig(format!("`algorithm` must be a string, got {v}"))),
+            Some(v) => {
+                return Err(Error::InvalidConfig(format!(
+                    "`algorithm` must be a string, got {v}"
+                )))
+            }
         };
         let base = SolverConfig::for_algorithm(&algorithm)?;
         let mut table = toml::Table::try_from(&base)
@@ -148,13 +155,22 @@ fn merge(base: &mut toml::Table, over: toml::Table) {
 /// Sets `a.b.c = value` in a TOML table, creating the intermediate tables.
 pub fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<()> {
     let mut parts: Vec<&str> = path.split('.').collect();
-    let last = parts.pop().filter(|s| !s.is_empty()).ok_or_else(|| Error::InvalidConfig(format!("empty key in `{path}`")))?;
+    let last = parts
+        .pop()
+        .filter(|s| !s.is_empty())
+        .ok_or_else(|| Error::InvalidConfig(format!("empty key in `{path}`")))?;
     let mut t = table;
     for p in parts {
-        let entry = t.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let entry = t
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
         t = match entry {
             toml::Value::Table(x) => x,
-            _ => return Err(Error::InvalidConfig(format!("`{p}` in `{path}` is not a table"))),
+            _ => {
+                return Err(Error::InvalidConfig(format!(
+                    "`{p}` in `{path}` is not a table"
+                )))
+            }
         };
     }
     t.insert(last.to_string(), value);
@@ -233,12 +249,18 @@ impl Solver {
         cfg.tolerances.check()?;
         if let Some(t) = cfg.timeout_ms {
             if !(t.is_finite() && t > 0.0) {
-                return Err(Error::InvalidConfig(format!("timeout_ms must be positive, got {t}")));
+                return Err(Error::InvalidConfig(format!(
+                    "timeout_ms must be positive, got {t}"
+                )));
             }
         }
-        if cfg.lm_restarts == 0 || cfg.hybrid.max_attempts == 0 || cfg.hybrid.polish_every == 0 {
+        if cfg.lm_restarts == 0
+            || cfg.hybrid.max_attempts == 0
+            || cfg.hybrid.polish_every == 0
+            || cfg.hybrid.lm_attempts == 0
+        {
             return Err(Error::InvalidConfig(
-                "lm_restarts, hybrid.max_attempts and hybrid.polish_every must be at least 1".into(),
+                "lm_restarts, hybrid.max_attempts, hybrid.lm_attempts and hybrid.polish_every must be at least 1".into(),
             ));
         }
         let mut r = cfg.refine.clone();
@@ -259,7 +281,9 @@ impl Solver {
     }
 
     fn deadline(&self, start: Instant) -> Option<Instant> {
-        self.cfg.timeout_ms.map(|ms| start + Duration::from_secs_f64(ms * 1e-3))
+        self.cfg
+            .timeout_ms
+            .map(|ms| start + Duration::from_secs_f64(ms * 1e-3))
     }
 
     /// Solves `goal` for `robot` from `seed`.
@@ -280,7 +304,12 @@ impl Solver {
         if let Some(near) = &self.cfg.near {
             robot.check_joints(near, false)?;
         }
-        let obj = PoseObjective::new(robot, goal.clone(), self.cfg.lambda_m_per_rad, self.cfg.tolerances)?;
+        let obj = PoseObjective::new(
+            robot,
+            goal.clone(),
+            self.cfg.lambda_m_per_rad,
+            self.cfg.tolerances,
+        )?;
         let mut ws = obj.workspace();
         let mut rep = match self.cfg.algorithm.as_str() {
             "hybrid" => self.hybrid(&obj, &mut ws, seed, start)?,
@@ -305,7 +334,13 @@ impl Solver {
         Ok(rep)
     }
 
-    fn report_from(&self, obj: &PoseObjective<'_>, ws: &mut PoseWorkspace, q: &[f64], seed: u64) -> SolveReport {
+    fn report_from(
+        &self,
+        obj: &PoseObjective<'_>,
+        ws: &mut PoseWorkspace,
+        q: &[f64],
+        seed: u64,
+    ) -> SolveReport {
         let pr = obj.report(ws, q);
         SolveReport {
             joints: q.to_vec(),
@@ -328,12 +363,20 @@ impl Solver {
         self.cfg.near.clone().unwrap_or_else(|| robot.middle())
     }
 
-    fn lm(&self, obj: &PoseObjective<'_>, ws: &mut PoseWorkspace, seed: u64, start: Instant) -> Result<SolveReport> {
+    fn lm(
+        &self,
+        obj: &PoseObjective<'_>,
+        ws: &mut PoseWorkspace,
+        seed: u64,
+        start: Instant,
+    ) -> Result<SolveReport> {
         let robot = obj.robot();
         let rc = self.refine_for(robot)?;
         let budget = crate::refine::LmBudget {
             max_attempts: self.cfg.lm_restarts,
-            time_limit: self.deadline(start).map(|d| d.saturating_duration_since(Instant::now())),
+            time_limit: self
+                .deadline(start)
+                .map(|d| d.saturating_duration_since(Instant::now())),
         };
         let q0 = self.start_point(robot);
         let r = crate::refine::solve_lm(robot, obj.goal(), Some(&q0), &rc, seed, &budget)?;
@@ -348,60 +391,105 @@ impl Solver {
         Ok(rep)
     }
 
-    fn hybrid(&self, obj: &PoseObjective<'_>, ws: &mut PoseWorkspace, seed: u64, start: Instant) -> Result<SolveReport> {
+    fn hybrid(
+        &self,
+        obj: &PoseObjective<'_>,
+        ws: &mut PoseWorkspace,
+        seed: u64,
+        start: Instant,
+    ) -> Result<SolveReport> {
         let robot = obj.robot();
         let rc = self.refine_for(robot)?;
         let deadline = self.deadline(start);
+        let h = &self.cfg.hybrid;
         let mut polish = LmPolish {
             robot,
             goal: obj.goal(),
-            cfg: rc,
+            cfg: rc.clone(),
             ws: RefineWorkspace::new(robot),
-            every: self.cfg.hybrid.polish_every,
+            every: h.polish_every,
             deadline,
             iterations: 0,
         };
-        // 1. LM from the start point.
-        let mut q = self.start_point(robot);
-        polish.run(&mut q)?;
-        let mut rep = self.report_from(obj, ws, &q, seed);
-        let mut best_f = fitness(obj, ws, &q);
-        rep.stop = "goal_reached".into();
-        // 2. Memetic swarm restarts.
-        let mut attempt = 0;
-        while !rep.success {
-            if attempt >= self.cfg.hybrid.max_attempts {
-                rep.stop = "attempts_exhausted".into();
-                break;
-            }
+        let q0 = self.start_point(robot);
+        let mut best: Option<(f64, SolveReport)> = None;
+        let (mut iterations, mut evaluations, mut last_improvement) = (0usize, 0u64, 0usize);
+        let mut stop = "attempts_exhausted";
+        for round in 0..h.max_attempts {
             if deadline.is_some_and(|d| Instant::now() >= d) {
-                rep.stop = "timeout".into();
+                stop = "timeout";
                 break;
             }
+            // (a) LM from the start point (first round) and from seeded random restarts.
+            let budget = crate::refine::LmBudget {
+                max_attempts: h.lm_attempts,
+                time_limit: deadline.map(|d| d.saturating_duration_since(Instant::now())),
+            };
+            let start_q = (round == 0).then_some(q0.as_slice());
+            let lm_seed = crate::seed::derive(seed, 2 * round as u64);
+            let r = crate::refine::solve_lm_with(
+                robot,
+                obj.goal(),
+                start_q,
+                &rc,
+                lm_seed,
+                &budget,
+                &mut polish.ws,
+            )?;
+            polish.iterations += r.iterations;
+            let f = fitness(obj, ws, &r.q);
+            let cand = self.report_from(obj, ws, &r.q, seed);
+            if best
+                .as_ref()
+                .is_none_or(|(bf, b)| (cand.success && !b.success) || f < *bf)
+            {
+                best = Some((f, cand));
+            }
+            if best.as_ref().is_some_and(|(_, b)| b.success) {
+                stop = "goal_reached";
+                break;
+            }
+            // (b) A short memetic swarm: its global best is polished by LM every few
+            // iterations, so LM starts from the swarm's best basin rather than a random point.
             let mut sc = self.cfg.swarm.clone();
             if let Some(d) = deadline {
                 sc.max_time_ms = Some(remaining_ms(d));
             }
             let swarm = Swarm::new(sc.check()?);
-            let s = crate::seed::derive(seed, attempt as u64);
-            let out = swarm.run_with_workspace(obj, ws, s, &mut NoObserver, &mut polish)?;
-            attempt += 1;
-            let f = out.best_fitness;
+            let out = swarm.run_with_workspace(
+                obj,
+                ws,
+                crate::seed::derive(seed, 2 * round as u64 + 1),
+                &mut NoObserver,
+                &mut polish,
+            )?;
+            iterations += out.iterations;
+            evaluations += out.evaluations;
+            last_improvement = out.last_improvement;
             let cand = self.report_from(obj, ws, &out.best, seed);
-            let (iters, evals) = (rep.iterations, rep.evaluations);
-            if cand.success || f < best_f {
-                best_f = f;
-                rep = cand;
+            if best
+                .as_ref()
+                .is_none_or(|(bf, b)| (cand.success && !b.success) || out.best_fitness < *bf)
+            {
+                best = Some((out.best_fitness, cand));
             }
-            rep.iterations = iters;
-            rep.evaluations = evals;
-            absorb(&mut rep, &out);
-            if rep.success {
-                rep.stop = "goal_reached".into();
+            if best.as_ref().is_some_and(|(_, b)| b.success) {
+                stop = "goal_reached";
+                break;
             }
         }
+        let mut rep = match best {
+            Some((_, r)) => r,
+            None => self.report_from(obj, ws, &q0, seed),
+        };
+        if !rep.success && stop == "goal_reached" {
+            stop = "attempts_exhausted";
+        }
+        rep.stop = stop.into();
+        rep.iterations = iterations;
+        rep.last_improvement = last_improvement;
         rep.refine_iterations = polish.iterations;
-        rep.evaluations += polish.iterations as u64;
+        rep.evaluations = evaluations + polish.iterations as u64;
         Ok(rep)
     }
 
@@ -417,10 +505,19 @@ impl Solver {
         let rc = self.refine_for(robot)?;
         let scfg = crate::solutions::SolutionsConfig {
             max_solutions: (self.cfg.solutions > 0).then_some(self.cfg.solutions),
-            time_limit: self.deadline(start).map(|d| d.saturating_duration_since(Instant::now())),
+            time_limit: self
+                .deadline(start)
+                .map(|d| d.saturating_duration_since(Instant::now())),
             ..Default::default()
         };
-        let set = crate::solutions::find_solutions(robot, obj.goal(), self.cfg.near.as_deref(), &rc, &scfg, seed)?;
+        let set = crate::solutions::find_solutions(
+            robot,
+            obj.goal(),
+            self.cfg.near.as_deref(),
+            &rc,
+            &scfg,
+            seed,
+        )?;
         let mut out: Vec<Solution> = Vec::new();
         for s in set.solutions {
             let pr = obj.report(ws, &s.q);
@@ -434,7 +531,14 @@ impl Solver {
         }
         // The main answer is always among the solutions (it may come from the swarm).
         if first.success
-            && !out.iter().any(|s| crate::solutions::same_solution(robot, &s.joints, &first.joints, scfg.distinct_threshold))
+            && !out.iter().any(|s| {
+                crate::solutions::same_solution(
+                    robot,
+                    &s.joints,
+                    &first.joints,
+                    scfg.distinct_threshold,
+                )
+            })
             && self.cfg.solutions != out.len()
         {
             out.push(Solution {
@@ -476,7 +580,14 @@ struct LmPolish<'a> {
 
 impl LmPolish<'_> {
     fn run(&mut self, q: &mut [f64]) -> Result<bool> {
-        let out = refine_checked(self.robot, self.goal, q, &self.cfg, &mut self.ws, self.deadline)?;
+        let out = refine_checked(
+            self.robot,
+            self.goal,
+            q,
+            &self.cfg,
+            &mut self.ws,
+            self.deadline,
+        )?;
         self.iterations += out.iterations;
         Ok(out.converged)
     }
