@@ -1,0 +1,575 @@
+//! End-to-end tests of the `swarmik` command: outputs, exit codes and bad input.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn swarmik(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_swarmik"))
+        .args(args)
+        .output()
+        .expect("the swarmik binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A fresh scratch folder under the target directory.
+fn scratch(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch folder");
+    d
+}
+
+fn json(s: &str) -> serde_json::Value {
+    serde_json::from_str(s).unwrap_or_else(|e| panic!("not JSON ({e}): {s}"))
+}
+
+#[test]
+fn fk_json_has_the_documented_shape() {
+    let o = swarmik(&[
+        "fk",
+        "--robot",
+        "dual_arm17",
+        "--joints",
+        "0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(stdout(&o).trim());
+    let keys: Vec<&String> = v.as_object().unwrap().keys().collect();
+    assert_eq!(keys, ["robot", "unit", "end_effectors"]);
+    assert_eq!(v["unit"], "mm");
+    let ees = v["end_effectors"].as_array().unwrap();
+    assert_eq!(ees.len(), 2);
+    assert_eq!(ees[0]["name"], "arm_a");
+    assert_eq!(ees[1]["name"], "arm_b");
+    let m = ees[0]["matrix"].as_array().unwrap();
+    assert_eq!(m.len(), 4);
+    assert_eq!(m[3], serde_json::json!([0.0, 0.0, 0.0, 1.0]));
+}
+
+#[test]
+fn fk_matches_between_radians_and_degrees() {
+    let a = swarmik(&[
+        "fk",
+        "--robot",
+        "articulated3",
+        "--joints",
+        "90,0,-45",
+        "--degrees",
+        "--json",
+    ]);
+    let b = swarmik(&[
+        "fk",
+        "--robot",
+        "articulated3",
+        "--joints",
+        "1.5707963267948966,0,-0.7853981633974483",
+        "--json",
+    ]);
+    let (a, b) = (json(&stdout(&a)), json(&stdout(&b)));
+    let (ma, mb) = (
+        &a["end_effectors"][0]["matrix"],
+        &b["end_effectors"][0]["matrix"],
+    );
+    for i in 0..3 {
+        for j in 0..4 {
+            let d = ma[i][j].as_f64().unwrap() - mb[i][j].as_f64().unwrap();
+            assert!(d.abs() < 1e-9, "entry ({i},{j}) differs by {d}");
+        }
+    }
+}
+
+#[test]
+fn robots_lists_all_six() {
+    let o = swarmik(&["robots", "--json"]);
+    assert!(o.status.success());
+    let v = json(&stdout(&o));
+    let names: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "scara4",
+            "articulated3",
+            "articulated6_small",
+            "articulated6_big",
+            "stanford6",
+            "dual_arm17"
+        ]
+    );
+    assert_eq!(v[5]["dof"], 17);
+    assert_eq!(v[0]["joints"][0]["type"], "prismatic");
+}
+
+fn assert_fails(args: &[&str], needle: &str) {
+    let o = swarmik(args);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "expected exit 1 for {args:?}; stderr: {}",
+        stderr(&o)
+    );
+    let e = stderr(&o);
+    assert!(
+        e.contains(needle),
+        "stderr of {args:?} lacks `{needle}`: {e}"
+    );
+    assert!(!e.contains("panicked"), "{e}");
+}
+
+#[test]
+fn fk_bad_input_is_named() {
+    assert_fails(&["fk", "--robot", "nope", "--joints", "1"], "stanford6");
+    assert_fails(
+        &["fk", "--robot", "articulated3", "--joints", "1,2"],
+        "3 joints",
+    );
+    assert_fails(
+        &["fk", "--robot", "articulated3", "--joints", "1,x,3"],
+        "`x`",
+    );
+    assert_fails(
+        &["fk", "--robot", "articulated3", "--joints", "1,NaN,3"],
+        "not finite",
+    );
+    assert_fails(
+        &["fk", "--robot", "articulated3", "--joints", "1,inf,3"],
+        "not finite",
+    );
+    assert_fails(
+        &["fk", "--robot", "articulated3", "--joints", "0,2,0"],
+        "outside its limits",
+    );
+    let ok = swarmik(&[
+        "fk",
+        "--robot",
+        "articulated3",
+        "--joints",
+        "0,2,0",
+        "--allow-outside-limits",
+    ]);
+    assert!(ok.status.success());
+}
+
+#[test]
+fn robot_file_errors_are_named() {
+    let d = scratch("robot_files");
+    let bad_toml = d.join("bad.toml");
+    std::fs::write(
+        &bad_toml,
+        "name = \"x\"\nunit = \"mm\"\n[[joints]\ntype = \"revolute\"\n",
+    )
+    .unwrap();
+    assert_fails(
+        &["fk", "--robot", bad_toml.to_str().unwrap(), "--joints", "0"],
+        "line 3",
+    );
+    let no_unit = d.join("nounit.toml");
+    std::fs::write(&no_unit, "name = \"x\"\n[[joints]]\ntype = \"revolute\"\n").unwrap();
+    assert_fails(
+        &["fk", "--robot", no_unit.to_str().unwrap(), "--joints", "0"],
+        "unit",
+    );
+    let pri = d.join("pri.toml");
+    std::fs::write(
+        &pri,
+        "name = \"x\"\nunit = \"m\"\n[[joints]]\ntype = \"prismatic\"\n",
+    )
+    .unwrap();
+    assert_fails(
+        &["fk", "--robot", pri.to_str().unwrap(), "--joints", "0"],
+        "range",
+    );
+    let good = d.join("good.toml");
+    std::fs::write(
+        &good,
+        "name = \"x\"\nunit = \"m\"\n[[joints]]\ntype = \"revolute\"\na = 1.0\n",
+    )
+    .unwrap();
+    let o = swarmik(&[
+        "fk",
+        "--robot",
+        good.to_str().unwrap(),
+        "--joints",
+        "0",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(json(&stdout(&o))["end_effectors"][0]["matrix"][0][3], 1.0);
+}
+
+#[test]
+fn solve_succeeds_on_every_paper_robot() {
+    for r in [
+        "scara4",
+        "articulated3",
+        "articulated6_small",
+        "articulated6_big",
+        "stanford6",
+        "dual_arm17",
+    ] {
+        let o = swarmik(&["solve", "--robot", r, "--json", "--seed", "3"]);
+        assert_eq!(o.status.code(), Some(0), "{r}: {}", stderr(&o));
+        let v = json(&stdout(&o));
+        assert_eq!(v["success"], true, "{r}");
+        for e in v["position_error"].as_array().unwrap() {
+            assert!(e.as_f64().unwrap() <= 1e-3, "{r}: {e}");
+        }
+        for e in v["orientation_error"].as_array().unwrap() {
+            assert!(e.as_f64().unwrap() <= 1e-6, "{r}: {e}");
+        }
+    }
+}
+
+#[test]
+fn solve_is_deterministic_for_a_seed() {
+    let args = [
+        "solve",
+        "--robot",
+        "articulated6_big",
+        "--algorithm",
+        "mupso",
+        "--iterations",
+        "200",
+        "--json",
+        "--seed",
+        "9",
+    ];
+    let (a, b) = (swarmik(&args), swarmik(&args));
+    let (a, b) = (json(&stdout(&a)), json(&stdout(&b)));
+    assert_eq!(a["joints"], b["joints"]);
+    assert_eq!(a["evaluations"], b["evaluations"]);
+}
+
+#[test]
+fn unreachable_target_gives_best_effort_and_exit_2() {
+    let d = scratch("unreachable");
+    let t = d.join("far.json");
+    std::fs::write(
+        &t,
+        r#"{"poses": [[[1,0,0,5000],[0,1,0,0],[0,0,1,0],[0,0,0,1]]]}"#,
+    )
+    .unwrap();
+    let o = swarmik(&[
+        "solve",
+        "--robot",
+        "articulated6_big",
+        "--target",
+        t.to_str().unwrap(),
+        "--timeout-ms",
+        "200",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let v = json(&stdout(&o));
+    assert_eq!(v["success"], false);
+    let ep = v["position_error"][0].as_f64().unwrap();
+    // The arm reaches about 1.8 m: the best effort is stretched out towards the target.
+    assert!(ep > 1000.0 && ep < 4000.0, "{ep}");
+}
+
+#[test]
+fn solve_bad_input_is_named() {
+    assert_fails(
+        &["solve", "--robot", "articulated3", "--algorithm", "psoX"],
+        "mupso",
+    );
+    assert_fails(
+        &[
+            "solve",
+            "--robot",
+            "articulated3",
+            "--algorithm",
+            "spso",
+            "--swarm",
+            "1",
+        ],
+        "swarm_size",
+    );
+    assert_fails(
+        &[
+            "solve",
+            "--robot",
+            "articulated3",
+            "--algorithm",
+            "spso",
+            "--iterations",
+            "0",
+        ],
+        "iterations",
+    );
+    assert_fails(
+        &[
+            "solve",
+            "--robot",
+            "articulated3",
+            "--position-tolerance=-1",
+        ],
+        "tolerance",
+    );
+    assert_fails(
+        &["solve", "--robot", "articulated3", "--solutions", "0"],
+        "at least 1",
+    );
+    assert_fails(
+        &[
+            "solve",
+            "--robot",
+            "articulated3",
+            "--set",
+            "swarm.nonsense=3",
+        ],
+        "nonsense",
+    );
+    let d = scratch("bad_targets");
+    let skew = d.join("skew.json");
+    std::fs::write(
+        &skew,
+        r#"{"poses": [[[1,0.01,0,100],[0,1,0,0],[0,0,1,0],[0,0,0,1]]]}"#,
+    )
+    .unwrap();
+    assert_fails(
+        &[
+            "solve",
+            "--robot",
+            "articulated3",
+            "--target",
+            skew.to_str().unwrap(),
+        ],
+        "orthonormal",
+    );
+    let two = d.join("two.json");
+    std::fs::write(&two, r#"{"poses": [[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]], [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]]}"#).unwrap();
+    assert_fails(
+        &[
+            "solve",
+            "--robot",
+            "articulated3",
+            "--target",
+            two.to_str().unwrap(),
+        ],
+        "end-effector",
+    );
+    let nan = d.join("nan.json");
+    std::fs::write(&nan, r#"{"joints": [0, NaN, 0]}"#).unwrap();
+    assert_fails(
+        &[
+            "solve",
+            "--robot",
+            "articulated3",
+            "--target",
+            nan.to_str().unwrap(),
+        ],
+        "not valid JSON",
+    );
+}
+
+#[test]
+fn targets_file_keeps_order_and_survives_a_bad_line() {
+    let d = scratch("targets");
+    let t = d.join("t.jsonl");
+    std::fs::write(
+        &t,
+        "{\"joints\": [0.1, 0.2, -0.3]}\n{\"joints\": [0.1, oops]}\n\n{\"joints\": [-0.5, 0.4, 0.3]}\n",
+    )
+    .unwrap();
+    let o = swarmik(&[
+        "solve",
+        "--robot",
+        "articulated3",
+        "--targets",
+        t.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "a malformed line is an error");
+    assert!(stderr(&o).contains("line 2"), "{}", stderr(&o));
+    let lines: Vec<serde_json::Value> = stdout(&o).lines().map(json).collect();
+    assert_eq!(lines.len(), 3);
+    assert_eq!(lines[0]["line"], 1);
+    assert_eq!(lines[0]["success"], true);
+    assert!(lines[1]["error"].is_string());
+    assert_eq!(lines[2]["line"], 4);
+    assert_eq!(lines[2]["success"], true);
+    let q = lines[2]["joints"].as_array().unwrap();
+    assert!((q[0].as_f64().unwrap() + 0.5).abs() < 1e-6, "{q:?}");
+}
+
+#[test]
+fn several_solutions_are_distinct_and_verified() {
+    // The paper's ±π/2 limits admit one branch for most poses; with ±π the spherical wrist and
+    // the elbow give up to 8.
+    let d = scratch("solutions");
+    let wide = include_str!("../../../robots/articulated6_big.toml")
+        .replace(
+            "limits = [-1.5707963267948966, 1.5707963267948966]",
+            "limits = [-3.141592653589793, 3.141592653589793]",
+        )
+        .replace("name = \"articulated6_big\"", "name = \"wide6\"");
+    let f = d.join("wide6.toml");
+    std::fs::write(&f, wide).unwrap();
+    let o = swarmik(&[
+        "solve",
+        "--robot",
+        f.to_str().unwrap(),
+        "--target-joints",
+        "0.3,0.2,-0.4,0.5,0.6,0.2",
+        "--solutions",
+        "all",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v = json(&stdout(&o));
+    let sols = v["solutions"].as_array().unwrap();
+    assert!(sols.len() >= 4, "{}", sols.len());
+    for (i, a) in sols.iter().enumerate() {
+        let qa: Vec<f64> = a["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        for x in &qa {
+            assert!(x.abs() <= std::f64::consts::PI + 1e-12);
+        }
+        assert!(a["position_error"][0].as_f64().unwrap() <= 1e-3);
+        for b in &sols[i + 1..] {
+            let qb: Vec<f64> = b["joints"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect();
+            let gap = qa
+                .iter()
+                .zip(&qb)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            assert!(gap > 1e-3, "solutions {i} and another coincide");
+        }
+    }
+}
+
+#[test]
+fn track_reports_steps() {
+    let d = scratch("track");
+    let p = d.join("path.jsonl");
+    let mut text = String::new();
+    for k in 0..20 {
+        let t = k as f64 * 0.01;
+        text.push_str(&format!(
+            "{{\"joints\": [{}, {}, {}, 0.1, 0.2, 0.3]}}\n",
+            0.2 + t,
+            0.1 + t,
+            -0.3 + t
+        ));
+    }
+    std::fs::write(&p, text).unwrap();
+    let o = swarmik(&[
+        "track",
+        "--robot",
+        "articulated6_big",
+        "--path",
+        p.to_str().unwrap(),
+        "--start",
+        "0.2,0.1,-0.3,0.1,0.2,0.3",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let last = json(stdout(&o).lines().last().unwrap());
+    assert_eq!(last["all_converged"], true);
+    assert!(last["max_step"].as_f64().unwrap() < 0.05, "{last}");
+}
+
+#[test]
+fn experiment_quick_run_resumes_and_reports_from_records() {
+    let d = scratch("experiment");
+    let out = d.join("exp");
+    let args = [
+        "experiment",
+        "mutation",
+        "--runs",
+        "2",
+        "--iterations",
+        "60",
+        "--robots",
+        "articulated3,scara4",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ];
+    let o = swarmik(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let records = std::fs::read_to_string(out.join("records.jsonl")).unwrap();
+    assert_eq!(records.lines().count(), 2 * 2 * 6);
+    // Tear the last line, as a crash would, and rerun: one run is redone, none duplicated.
+    let torn = &records[..records.len() - 20];
+    std::fs::write(out.join("records.jsonl"), torn).unwrap();
+    let o = swarmik(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("1 run now"), "{}", stdout(&o));
+    let again = std::fs::read_to_string(out.join("records.jsonl")).unwrap();
+    assert_eq!(again.lines().count(), 24);
+    let tables = std::fs::read_to_string(out.join("tables.md")).unwrap();
+    assert!(tables.contains("Table 17"), "{tables}");
+    // The table's MuPSO minimum for articulated3 is the minimum over the records.
+    let min = again
+        .lines()
+        .map(json)
+        .filter(|r| r["cell"]["robot"] == "articulated3" && r["cell"]["algorithm"] == "mupso")
+        .map(|r| r["outcome"]["final_fitness"].as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    let cells = std::fs::read_to_string(out.join("cells.csv")).unwrap();
+    let row = cells
+        .lines()
+        .find(|l| l.contains("articulated3") && l.contains("mupso"))
+        .unwrap();
+    let shown = format!("{min:e}");
+    let mantissa = &shown[..4.min(shown.len())];
+    assert!(
+        row.contains(&mantissa[..3]) || row.contains(&format!("{min}")),
+        "{row} vs {min}"
+    );
+    // A different configuration refuses to mix into the folder.
+    let mut other = args.to_vec();
+    other[5] = "61";
+    let o = swarmik(&other);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("iterations"), "{}", stderr(&o));
+}
+
+#[test]
+fn experiment_bad_input_is_named() {
+    let d = scratch("experiment_bad");
+    let out = d.join("x");
+    let o = out.to_str().unwrap();
+    assert_fails(&["experiment", "sweep-q", "--out", o], "sweep-c");
+    assert_fails(
+        &["experiment", "mutation", "--robots", "r2d2", "--out", o],
+        "r2d2",
+    );
+    assert_fails(&["experiment", "sweep-c", "--w", "", "--out", o], "empty");
+    let file = d.join("file");
+    std::fs::write(&file, "not a folder").unwrap();
+    assert_fails(
+        &[
+            "experiment",
+            "mutation",
+            "--runs",
+            "1",
+            "--iterations",
+            "5",
+            "--out",
+            file.to_str().unwrap(),
+        ],
+        "file",
+    );
+}
