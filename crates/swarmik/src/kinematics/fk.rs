@@ -1,5 +1,8 @@
 //! Forward kinematics: single joint vectors, batches for swarms, and the geometric Jacobian.
 
+// Lane loops index several arrays in step, which is what the vectoriser needs to see.
+#![allow(clippy::needless_range_loop)]
+
 use super::frame::Frame;
 use super::robot::{FixedTransform, Motion, Robot};
 use super::sincos::sin_cos_lanes;

@@ -11,8 +11,9 @@
 //! is within 2 ulp of the true value for |x| < 1e5 (tested against `f64::sin_cos`). Non-finite
 //! input gives NaN.
 
-// The constants keep the digits they are published with (fdlibm, Cephes).
-#![allow(clippy::excessive_precision)]
+// The constants keep the digits they are published with (fdlibm, Cephes); lane loops index
+// several arrays in step, which is what the vectoriser needs to see.
+#![allow(clippy::excessive_precision, clippy::needless_range_loop)]
 
 const FRAC_2_PI: f64 = std::f64::consts::FRAC_2_PI;
 // π/2 split into a 33-bit head and a tail (fdlibm's pio2_1, pio2_1t).
@@ -153,7 +154,16 @@ mod tests {
 
     #[test]
     fn lanes_give_the_same_bits_as_scalar() {
-        let xs: [f64; 8] = [-3.0, -1.5707963267948966, -0.7, -1e-300, 0.0, 0.4, 2.2, 1e4];
+        let xs: [f64; 8] = [
+            -3.0,
+            -std::f64::consts::FRAC_PI_2,
+            -0.7,
+            -1e-300,
+            0.0,
+            0.4,
+            2.2,
+            1e4,
+        ];
         let (s, c) = sin_cos_lanes(&xs);
         for (l, &x) in xs.iter().enumerate() {
             let (s0, c0) = sin_cos(x);
