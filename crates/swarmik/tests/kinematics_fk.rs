@@ -448,3 +448,37 @@ fn general_fixed_transforms_match_matrix_product() {
         assert_frame_eq(&robot.fk(&[q]).unwrap()[0], &want, "Pre·Rz·Tz·Post");
     }
 }
+
+#[test]
+fn quarter_turn_twists_are_exact_and_others_are_not_rounded() {
+    let robot = robots::builtin("articulated3").unwrap();
+    match robot.segments()[0].post {
+        FixedTransform::TransXRotX { a, ca, sa } => assert_eq!((a, ca, sa), (70.0, 0.0, -1.0)),
+        other => panic!("unexpected link {other:?}"),
+    }
+    for (alpha, ca, sa) in [
+        (std::f64::consts::PI, -1.0, 0.0),
+        (-std::f64::consts::PI, -1.0, 0.0),
+        (3.0 * std::f64::consts::FRAC_PI_2, 0.0, -1.0),
+        (0.0, 1.0, 0.0),
+    ] {
+        assert_eq!(
+            FixedTransform::dh_link(1.0, alpha),
+            FixedTransform::TransXRotX { a: 1.0, ca, sa },
+            "alpha = {alpha}"
+        );
+    }
+    // Angles that are not quarter turns keep their exact sine and cosine.
+    for alpha in [1.5, std::f64::consts::FRAC_PI_2 + 1e-12, -0.3] {
+        match FixedTransform::dh_link(1.0, alpha) {
+            FixedTransform::TransXRotX { ca, sa, .. } => {
+                assert!((ca - alpha.cos()).abs() < 1e-16 && (sa - alpha.sin()).abs() < 1e-16);
+                assert!(ca != 0.0, "alpha = {alpha} was rounded to a quarter turn");
+            }
+            other => panic!("unexpected link {other:?}"),
+        }
+    }
+    // At q = 0 the first joint frame's z axis points exactly along y (no 6e-17 residue).
+    let f = robot.fk(&[0.0, 0.0, 0.0]).unwrap()[0];
+    assert_eq!(f.z, [0.0, 1.0, 0.0]);
+}
