@@ -62,12 +62,18 @@ def verify(ets, lower, upper, target, q, pos_tol, ori_tol):
     )
 
 
+def sci(x):
+    """1e-05 -> 1e-5, as Rust's {:.0e} prints it."""
+    m, e = f"{x:.0e}".split("e")
+    return f"{m}e{int(e)}"
+
+
 def fmt_row(robot, solver, n, pos_tol, ori_tol, cap, times, ok, late):
     times = np.array(times)
     s = np.sort(times)
     p99 = s[min(len(s), max(1, math.ceil(0.99 * len(s)))) - 1]
     return (
-        f"| {robot} | {solver} | {n} | {pos_tol:.0e} | {ori_tol:.0e} | {cap * 1e3:g} | "
+        f"| {robot} | {solver} | {n} | {sci(pos_tol)} | {sci(ori_tol)} | {cap * 1e3:g} | "
         f"{100.0 * ok / n:.2f} % | {times.mean() * 1e6:.1f} | {np.median(times) * 1e6:.1f} | "
         f"{p99 * 1e6:.1f} | {late} |"
     )
@@ -79,7 +85,7 @@ def run(robot, cases, urdf, args):
     if len(tips) != 1:
         for ori in args.ori_tol:
             rows.append(
-                f"| {robot} | ik_LM / TRAC-IK | – | {args.pos_tol:.0e} | {ori:.0e} | – | "
+                f"| {robot} | ik_LM / TRAC-IK | – | {sci(args.pos_tol)} | {sci(ori)} | – | "
                 "n/a: the peers solve one serial chain only | | | | |"
             )
         return rows

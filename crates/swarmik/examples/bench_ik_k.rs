@@ -5,8 +5,14 @@
 //! ```text
 //! cargo run --release -p swarmik --example bench_ik_k -- [--samples 10000] [--seed 0]
 //!     [--pos-tol 1e-5] [--ori-tol 1e-5,1e-6] [--cap-ms 5] [--multiplier 1.0] [--max-try 100]
-//!     [--robots articulated6_big,ur5,...]
+//!     [--robots articulated6_big,ur5,...] [--q0-offset 0]
 //! ```
+//!
+//! The protocol starts every solve at the middle of the limits, which is a singular
+//! configuration for most of these arms (a wrist singularity at q = 0); k's undamped step then
+//! fails at once (`InverseMatrixError`). `--q0-offset x` adds `x` (rad, or m for prismatic
+//! joints) to every joint of the start, clamped to the limits, to show k away from that
+//! singularity — a departure from the protocol, marked in the solver column.
 //!
 //! k has no time cap: its answers are timed and a late one counts as a failure (`late`).
 //! k solves serial chains only, so the two-tip `dual_arm17` is reported as not applicable.
@@ -37,6 +43,7 @@ struct Args {
     multiplier: f64,
     max_try: usize,
     robots: Vec<String>,
+    q0_offset: f64,
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -49,6 +56,7 @@ fn parse_args() -> Result<Args, String> {
         multiplier: 1.0,
         max_try: 100,
         robots: ROBOTS.iter().map(|(n, _)| n.to_string()).collect(),
+        q0_offset: 0.0,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -64,6 +72,7 @@ fn parse_args() -> Result<Args, String> {
             "--cap-ms" => a.cap = Duration::from_secs_f64(num(&value)? * 1e-3),
             "--multiplier" => a.multiplier = num(&value)?,
             "--max-try" => a.max_try = value.parse().map_err(|e| format!("{flag}: {e}"))?,
+            "--q0-offset" => a.q0_offset = num(&value)?,
             "--robots" => a.robots = value.split(',').map(str::to_string).collect(),
             _ => return Err(format!("unknown flag {flag}")),
         }
@@ -126,8 +135,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             let solver = k::JacobianIkSolver::new(args.pos_tol, ori, args.multiplier, args.max_try);
             let cases = make_cases(&robot, cfg.samples, cfg.seed);
-            let report = run_cases(&robot, &cases, &cfg, "k JacobianIk", |_, targets, q0, _| {
-                arm.set_joint_positions_clamped(q0);
+            let label = if args.q0_offset == 0.0 {
+                "k JacobianIk".to_string()
+            } else {
+                format!("k JacobianIk, q0 + {}", args.q0_offset)
+            };
+            let mut start = vec![0.0; robot.dof()];
+            let report = run_cases(&robot, &cases, &cfg, &label, |r, targets, q0, _| {
+                for (s, &v) in start.iter_mut().zip(q0) {
+                    *s = v + args.q0_offset;
+                }
+                r.clamp_to_limits(&mut start);
+                arm.set_joint_positions_clamped(&start);
                 // On failure k restores the initial guess; either way, check what it holds.
                 let _ = solver.solve(&arm, &to_k_isometry(&targets[0]));
                 arm.joint_positions()
