@@ -3,16 +3,18 @@
 //! URDF loader and by `swarmik::urdf`), the same random targets, the same independent check.
 //!
 //! ```text
-//! cargo run --release -p swarmik --example bench_ik_k -- [--samples 10000] [--seed 0]
+//! cargo run -p swarmik --example bench_ik_k -- [--samples 10000] [--seed 0]
 //!     [--pos-tol 1e-5] [--ori-tol 1e-5,1e-6] [--cap-ms 5] [--multiplier 1.0] [--max-try 100]
 //!     [--robots articulated6_big,ur5,...] [--q0-offset 0]
 //! ```
 //!
 //! The protocol starts every solve at the middle of the limits, which is a singular
 //! configuration for most of these arms (a wrist singularity at q = 0); k's undamped step then
-//! fails at once (`InverseMatrixError`). `--q0-offset x` adds `x` (rad, or m for prismatic
+//! fails (`InverseMatrixError`) or does not converge. `--q0-offset x` adds `x` (rad, or m for prismatic
 //! joints) to every joint of the start, clamped to the limits, to show k away from that
 //! singularity — a departure from the protocol, marked in the solver column.
+//!
+//! (The dev profile already optimises k and nalgebra, which do all the timed work.)
 //!
 //! k has no time cap: its answers are timed and a late one counts as a failure (`late`).
 //! k solves serial chains only, so the two-tip `dual_arm17` is reported as not applicable.
