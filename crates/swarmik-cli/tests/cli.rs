@@ -280,6 +280,42 @@ fn unreachable_target_gives_best_effort_and_exit_2() {
 }
 
 #[test]
+fn timeout_is_honoured_within_ten_percent() {
+    let d = scratch("timeout");
+    let t = d.join("far.json");
+    std::fs::write(
+        &t,
+        r#"{"poses": [[[1,0,0,5000],[0,1,0,0],[0,0,1,0],[0,0,0,1]]]}"#,
+    )
+    .unwrap();
+    // A shared machine can preempt the process at the deadline: the best of three tries counts.
+    let mut times = Vec::new();
+    for _ in 0..3 {
+        let o = swarmik(&[
+            "solve",
+            "--robot",
+            "articulated6_big",
+            "--target",
+            t.to_str().unwrap(),
+            "--timeout-ms",
+            "50",
+            "--json",
+        ]);
+        let v = json(&stdout(&o));
+        assert_eq!(v["stop"], "timeout", "{v}");
+        times.push(v["time_us"].as_f64().unwrap());
+    }
+    let best = times.iter().copied().fold(f64::INFINITY, |a, b| {
+        if (b - 50_000.0).abs() < (a - 50_000.0).abs() {
+            b
+        } else {
+            a
+        }
+    });
+    assert!((45_000.0..=55_000.0).contains(&best), "{times:?}");
+}
+
+#[test]
 fn solve_bad_input_is_named() {
     assert_fails(
         &["solve", "--robot", "articulated3", "--algorithm", "psoX"],
@@ -572,4 +608,59 @@ fn experiment_bad_input_is_named() {
         ],
         "file",
     );
+}
+
+/// Records of a folder, keyed by (cell, run), without the wall time.
+fn records_without_time(
+    dir: &std::path::Path,
+) -> std::collections::BTreeMap<String, serde_json::Value> {
+    std::fs::read_to_string(dir.join("records.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v = json(l);
+            v["outcome"]["time_us"] = serde_json::Value::Null;
+            (format!("{}#{}", v["cell_key"], v["run"]), v)
+        })
+        .collect()
+}
+
+#[test]
+fn shards_merge_to_the_unsharded_result() {
+    let d = scratch("shards");
+    let base = [
+        "experiment",
+        "identify",
+        "--runs",
+        "3",
+        "--iterations",
+        "40",
+        "--robots",
+        "articulated3,scara4",
+        "--no-plots",
+    ];
+    let run = |out: &std::path::Path, extra: &[&str]| {
+        let mut a: Vec<&str> = base.to_vec();
+        a.extend_from_slice(&["--out", out.to_str().unwrap()]);
+        a.extend_from_slice(extra);
+        let o = swarmik(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    let (full, s0, s1, merged) = (d.join("full"), d.join("s0"), d.join("s1"), d.join("merged"));
+    run(&full, &[]);
+    run(&s0, &["--shard", "0/2", "--threads", "1"]);
+    run(&s1, &["--shard", "1/2", "--threads", "2"]);
+    let o = swarmik(&[
+        "experiment",
+        "merge",
+        s0.to_str().unwrap(),
+        s1.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (a, b) = (records_without_time(&full), records_without_time(&merged));
+    assert_eq!(a.len(), 2 * 2 * 3);
+    assert_eq!(a, b);
 }

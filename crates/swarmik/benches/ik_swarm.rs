@@ -20,9 +20,13 @@ const PARTICLES: usize = 40;
 const ITERATIONS: usize = 100;
 
 fn objective(robot: &swarmik::Robot) -> PoseObjective<'_> {
-    let q = robot.ideal_joints().map(<[f64]>::to_vec).unwrap_or_else(|| robot.middle());
+    let q = robot
+        .ideal_joints()
+        .map(<[f64]>::to_vec)
+        .unwrap_or_else(|| robot.middle());
     let goal = Goal::from_fk(robot, &q).expect("ideal joints are valid");
-    PoseObjective::new(robot, goal, DEFAULT_LAMBDA_M_PER_RAD, Tolerances::default()).expect("valid objective")
+    PoseObjective::new(robot, goal, DEFAULT_LAMBDA_M_PER_RAD, Tolerances::default())
+        .expect("valid objective")
 }
 
 /// The same fitness for argmin, one point per call.
@@ -89,10 +93,22 @@ fn evals_per_second(c: &mut Criterion) {
 fn mupso_solve_time(c: &mut Criterion) {
     let mut g = c.benchmark_group("mupso_solve");
     g.sample_size(10);
-    for name in ["scara4", "articulated3", "articulated6_small", "articulated6_big", "stanford6", "dual_arm17"] {
+    for name in [
+        "scara4",
+        "articulated3",
+        "articulated6_small",
+        "articulated6_big",
+        "stanford6",
+        "dual_arm17",
+    ] {
         let robot = swarmik::robots::builtin(name).expect("built-in robot");
         let obj = objective(&robot);
-        let swarm = Swarm::new(SwarmConfig::default().with_preset("mupso").and_then(|c| c.check()).expect("mupso"));
+        let swarm = Swarm::new(
+            SwarmConfig::default()
+                .with_preset("mupso")
+                .and_then(|c| c.check())
+                .expect("mupso"),
+        );
         let mut ws = obj.workspace();
         let mut seed = 0u64;
         g.bench_function(name, |b| {
