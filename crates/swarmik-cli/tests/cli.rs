@@ -299,6 +299,8 @@ fn timeout_is_honoured_within_ten_percent() {
             t.to_str().unwrap(),
             "--timeout-ms",
             "50",
+            "--set",
+            "hybrid.max_attempts=1000000",
             "--json",
         ]);
         let v = json(&stdout(&o));
