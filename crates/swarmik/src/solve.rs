@@ -49,7 +49,7 @@ impl Default for HybridConfig {
         HybridConfig {
             polish_every: 10,
             max_attempts: 100,
-            lm_attempts: 8,
+            lm_attempts: 200,
         }
     }
 }
