@@ -1,9 +1,10 @@
 //! The solve API: one [`Solver`] built from a checked [`SolverConfig`], solving IK goals for any
 //! robot with the paper's swarms, Levenberg–Marquardt, or the hybrid of both (the default).
 //!
-//! * `hybrid` — LM from the start point (the `near` joints, or the middle of the limits); if
-//!   that fails, a small swarm whose global best is polished by LM every few iterations
-//!   (memetic), restarted with fresh seeds until the time or attempt budget runs out.
+//! * `hybrid` — rounds of LM from the start point (the `near` joints, or the middle of the
+//!   limits) and seeded random restarts, each round followed by a small swarm whose global best
+//!   is polished by LM every few iterations (memetic), until a verified solution, the time
+//!   budget or the round budget; see `docs/solve.md` for the measurements behind the split.
 //! * `lm` — LM with seeded random restarts.
 //! * any swarm preset (`spso`, `pso1`..`pso13`, `mupso`, ...) — the paper's algorithms,
 //!   unchanged: a pure swarm, no gradient step.
