@@ -1,6 +1,6 @@
 //! `swarmik fk`.
 
-use crate::args::{load_robot, parse_joints};
+use crate::args::{load_robot_with, parse_joints, RobotArgs};
 use anyhow::Result;
 use clap::Args;
 use serde_json::json;
@@ -9,9 +9,8 @@ use std::process::ExitCode;
 /// Arguments of `swarmik fk`.
 #[derive(Args)]
 pub struct FkArgs {
-    /// A built-in robot name (see `swarmik robots`) or a robot file (.toml).
-    #[arg(long)]
-    robot: String,
+    #[command(flatten)]
+    robot: RobotArgs,
     /// Joint values in flat joint order, comma-separated: radians for revolute joints (degrees
     /// with --degrees), the robot's length unit for prismatic ones.
     #[arg(long, allow_hyphen_values = true)]
@@ -29,7 +28,7 @@ pub struct FkArgs {
 
 /// Prints every end-effector pose.
 pub fn run(a: FkArgs) -> Result<ExitCode> {
-    let robot = load_robot(&a.robot)?;
+    let robot = load_robot_with(&a.robot)?;
     let q = parse_joints(&robot, &a.joints, a.degrees, a.allow_outside_limits)?;
     let poses = robot.fk(&q)?;
     if a.json {

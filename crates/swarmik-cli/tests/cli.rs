@@ -666,3 +666,129 @@ fn shards_merge_to_the_unsharded_result() {
     assert_eq!(a.len(), 2 * 2 * 3);
     assert_eq!(a, b);
 }
+
+#[test]
+fn urdf_robot_matches_its_dh_model_and_solves() {
+    let urdf = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../robots/urdf/articulated6_big.urdf"
+    );
+    let q = "0.3,-0.2,0.5,0.1,-0.4,0.6";
+    let a = swarmik(&[
+        "fk",
+        "--robot",
+        urdf,
+        "--base",
+        "base_link",
+        "--tip",
+        "tool",
+        "--joints",
+        q,
+        "--json",
+    ]);
+    assert!(a.status.success(), "{}", stderr(&a));
+    let b = swarmik(&["fk", "--robot", "articulated6_big", "--joints", q, "--json"]);
+    let (a, b) = (json(&stdout(&a)), json(&stdout(&b)));
+    assert_eq!(a["unit"], "m");
+    for i in 0..3 {
+        let (pa, pb) = (
+            a["end_effectors"][0]["matrix"][i][3].as_f64().unwrap(),
+            b["end_effectors"][0]["matrix"][i][3].as_f64().unwrap(),
+        );
+        assert!(
+            (pa * 1000.0 - pb).abs() < 1e-9,
+            "row {i}: {pa} m vs {pb} mm"
+        );
+    }
+    let s = swarmik(&[
+        "solve",
+        "--robot",
+        urdf,
+        "--base",
+        "base_link",
+        "--tip",
+        "tool",
+        "--target-joints",
+        q,
+        "--json",
+    ]);
+    assert_eq!(s.status.code(), Some(0), "{}", stderr(&s));
+    assert_fails(&["fk", "--robot", urdf, "--joints", q], "--base");
+    assert_fails(
+        &[
+            "fk",
+            "--robot",
+            urdf,
+            "--base",
+            "base_link",
+            "--tip",
+            "nowhere",
+            "--joints",
+            q,
+        ],
+        "nowhere",
+    );
+}
+
+#[test]
+fn near_prefers_the_closest_solution_and_position_only_goals_work() {
+    // With ±π limits the arm has several branches; --near a branch returns that branch.
+    let d = scratch("near");
+    let wide = include_str!("../../../robots/articulated6_big.toml").replace(
+        "limits = [-1.5707963267948966, 1.5707963267948966]",
+        "limits = [-3.141592653589793, 3.141592653589793]",
+    );
+    let f = d.join("wide.toml");
+    std::fs::write(&f, wide).unwrap();
+    let f = f.to_str().unwrap();
+    let all = json(&stdout(&swarmik(&[
+        "solve",
+        "--robot",
+        f,
+        "--target-joints",
+        "0.3,0.2,-0.4,0.5,0.6,0.2",
+        "--solutions",
+        "all",
+        "--json",
+    ])));
+    let sols = all["solutions"].as_array().unwrap();
+    let pick = sols.last().unwrap()["joints"].as_array().unwrap();
+    let near: Vec<String> = pick
+        .iter()
+        .map(|v| format!("{:.4}", v.as_f64().unwrap()))
+        .collect();
+    let o = swarmik(&[
+        "solve",
+        "--robot",
+        f,
+        "--target-joints",
+        "0.3,0.2,-0.4,0.5,0.6,0.2",
+        "--near",
+        &near.join(","),
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let got = json(&stdout(&o))["joints"].clone();
+    let gap = got
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(pick)
+        .map(|(a, b)| (a.as_f64().unwrap() - b.as_f64().unwrap()).abs())
+        .fold(0.0, f64::max);
+    assert!(gap < 1e-3, "--near returned another branch (gap {gap})");
+    // Position only: any orientation, the position is reached.
+    let t = d.join("pos.json");
+    std::fs::write(&t, r#"{"joints": [0.3, 0.2, -0.4], "position_only": true}"#).unwrap();
+    let o = swarmik(&[
+        "solve",
+        "--robot",
+        "articulated3",
+        "--target",
+        t.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v = json(&stdout(&o));
+    assert!(v["position_error"][0].as_f64().unwrap() < 1e-3);
+}

@@ -54,7 +54,7 @@ impl<O: Objective> Polish<O> for Nudge {
     }
 }
 
-fn allocations(config: &SwarmConfig, obj: &Sphere, polish: bool) -> (usize, usize) {
+fn allocations<O: Objective>(config: &SwarmConfig, obj: &O, polish: bool) -> (usize, usize) {
     let swarm = Swarm::new(config.check().expect("valid"));
     let region = Region::new(GLOBAL);
     let outcome = if polish {
@@ -120,5 +120,27 @@ fn iterations_do_not_allocate() {
             assert!(a.0 > 0, "the counter counts");
             assert_eq!(a, b, "config {k}, polish {polish}: T=10 vs T=1000");
         }
+    }
+
+    // The IK objective (batch FK + pose-error fitness + goal check) on a serial arm and the
+    // tree, with MuPSO: the same holds.
+    for name in ["articulated6_big", "dual_arm17"] {
+        let robot = swarmik::robots::builtin(name).expect("built-in");
+        let goal = swarmik::goal::Goal::from_fk(&robot, robot.ideal_joints().expect("ideal"))
+            .expect("goal");
+        let obj = swarmik::objective::PoseObjective::new(&robot, goal, 0.1, Default::default())
+            .expect("objective");
+        let short = SwarmConfig {
+            iterations: 10,
+            stop_on_goal: false,
+            ..SwarmConfig::default().with_preset("mupso").expect("preset")
+        };
+        let long = SwarmConfig {
+            iterations: 1000,
+            ..short.clone()
+        };
+        let a = (0..3).map(|_| allocations(&short, &obj, false)).min();
+        let b = (0..3).map(|_| allocations(&long, &obj, false)).min();
+        assert_eq!(a, b, "{name}: T=10 vs T=1000");
     }
 }
