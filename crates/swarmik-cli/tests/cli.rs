@@ -617,7 +617,7 @@ fn records_without_time(
     dir: &std::path::Path,
 ) -> std::collections::BTreeMap<String, serde_json::Value> {
     std::fs::read_to_string(dir.join("records.jsonl"))
-        .unwrap()
+        .expect("records.jsonl exists")
         .lines()
         .map(|l| {
             let mut v = json(l);
