@@ -42,6 +42,9 @@ pub struct BenchArgs {
     /// Master seed of the targets.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Override a solver constant, e.g. `--set refine.max_iterations=50` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
     /// Write the targets as JSON lines (metres) for bench/peers and exit.
     #[arg(long)]
     write_targets: Option<PathBuf>,
@@ -95,7 +98,17 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
                 orientation_tolerance: tol,
                 time_cap: Duration::from_secs_f64(a.cap_ms * 1e-3),
             };
-            let mut sc = SolverConfig::for_algorithm(&a.algorithm)?;
+            let mut overrides = toml::Table::new();
+            swarmik::solve::set_path(
+                &mut overrides,
+                "algorithm",
+                toml::Value::String(a.algorithm.clone()),
+            )?;
+            for kv in &a.set {
+                let (k, v) = crate::cmd_solve::split_setting(kv)?;
+                swarmik::solve::set_path(&mut overrides, k, v)?;
+            }
+            let mut sc = SolverConfig::from_overrides(overrides)?;
             sc.tolerances.position_m = tol;
             sc.tolerances.orientation_rad = tol;
             sc.timeout_ms = Some(a.cap_ms);

@@ -157,6 +157,19 @@ impl SolverArgs {
     }
 }
 
+/// Splits `KEY=VALUE`; the value is read as a TOML value (number, boolean, array, ...) or,
+/// failing that, as a string.
+pub fn split_setting(kv: &str) -> Result<(&str, toml::Value)> {
+    let (k, v) = kv
+        .split_once('=')
+        .with_context(|| format!("--set `{kv}`: expected KEY=VALUE"))?;
+    let value: toml::Value = toml::from_str::<toml::Table>(&format!("x = {v}"))
+        .ok()
+        .and_then(|mut t| t.remove("x"))
+        .unwrap_or_else(|| toml::Value::String(v.to_string()));
+    Ok((k.trim(), value))
+}
+
 /// One result as a JSON line.
 pub fn report_json(robot: &swarmik::Robot, r: &SolveReport) -> Value {
     let mut v = serde_json::to_value(r).unwrap_or(Value::Null);

@@ -92,7 +92,7 @@ impl Default for RefineConfig {
             position_tolerance: None,
             orientation_tolerance: 1e-6,
             orientation_weight: None,
-            initial_damping: 1e-3,
+            initial_damping: 0.1,
             min_damping: 1e-10,
             max_damping: 1e10,
             stall_iterations: 5,
