@@ -87,50 +87,36 @@ impl SolverArgs {
                 .with_context(|| format!("malformed config file {}", path.display()))?;
         }
         for kv in &self.set {
-            let (k, v) = kv
-                .split_once('=')
-                .with_context(|| format!("--set `{kv}`: expected KEY=VALUE"))?;
-            let value: toml::Value = toml::from_str::<toml::Table>(&format!("x = {v}"))
-                .ok()
-                .and_then(|mut t| t.remove("x"))
-                .unwrap_or_else(|| toml::Value::String(v.to_string()));
-            swarmik::solve::set_path(&mut overrides, k.trim(), value)?;
+            let (k, value) = split_setting(kv)?;
+            swarmik::solve::set_path(&mut overrides, k, value)?;
+        }
+        // The shorthand flags, each the same as one `--set` key.
+        let flags = [
+            ("algorithm", self.algorithm.clone().map(toml::Value::String)),
+            (
+                "swarm.swarm_size",
+                self.swarm.map(|n| toml::Value::Integer(n as i64)),
+            ),
+            (
+                "swarm.iterations",
+                self.iterations.map(|n| toml::Value::Integer(n as i64)),
+            ),
+            (
+                "tolerances.position_m",
+                self.position_tolerance.map(toml::Value::Float),
+            ),
+            (
+                "tolerances.orientation_rad",
+                self.orientation_tolerance.map(toml::Value::Float),
+            ),
+            ("timeout_ms", self.timeout_ms.map(toml::Value::Float)),
+        ];
+        for (key, value) in flags {
+            if let Some(v) = value {
+                swarmik::solve::set_path(&mut overrides, key, v)?;
+            }
         }
         let flag = |t: &mut toml::Table, k: &str, v: toml::Value| swarmik::solve::set_path(t, k, v);
-        if let Some(a) = &self.algorithm {
-            flag(&mut overrides, "algorithm", toml::Value::String(a.clone()))?;
-        }
-        if let Some(n) = self.swarm {
-            flag(
-                &mut overrides,
-                "swarm.swarm_size",
-                toml::Value::Integer(n as i64),
-            )?;
-        }
-        if let Some(n) = self.iterations {
-            flag(
-                &mut overrides,
-                "swarm.iterations",
-                toml::Value::Integer(n as i64),
-            )?;
-        }
-        if let Some(v) = self.position_tolerance {
-            flag(
-                &mut overrides,
-                "tolerances.position_m",
-                toml::Value::Float(v),
-            )?;
-        }
-        if let Some(v) = self.orientation_tolerance {
-            flag(
-                &mut overrides,
-                "tolerances.orientation_rad",
-                toml::Value::Float(v),
-            )?;
-        }
-        if let Some(v) = self.timeout_ms {
-            flag(&mut overrides, "timeout_ms", toml::Value::Float(v))?;
-        }
         if let Some(s) = &self.solutions {
             let k: i64 = if s == "all" {
                 0

@@ -315,20 +315,7 @@ fn sweep_tables(ix: &Index<'_>, kind: ExperimentKind) -> Vec<Table> {
         ch.extend(swept.iter().map(|v| format!("{swept_name}={v:?}")));
         csv_line(&mut csv, &ch);
         for robot in &cfg.robots {
-            let stats: Vec<Option<CellStats>> = swept
-                .iter()
-                .map(|&sv| {
-                    let (w, c) = if kind == ExperimentKind::SweepC {
-                        (fv, sv)
-                    } else {
-                        (sv, fv)
-                    };
-                    ix.find(kind, robot, |cell| {
-                        cell.param("w") == Some(w) && cell.param("c1") == Some(c)
-                    })
-                    .and_then(|cell| ix.stats(&cell))
-                })
-                .collect();
+            let stats = sweep_row_stats(ix, kind, robot, fv, swept);
             type RowFn = fn(&CellStats, usize) -> String;
             let rows: [(&str, RowFn); 3] = [
                 ("Average (Std)", |s, n| {
@@ -406,20 +393,7 @@ fn success_table(ix: &Index<'_>, kind: ExperimentKind) -> Table {
     csv_line(&mut csv, &ch);
     for robot in &cfg.robots {
         for (i, &fv) in fixed.iter().enumerate() {
-            let stats: Vec<Option<CellStats>> = swept
-                .iter()
-                .map(|&sv| {
-                    let (w, c) = if kind == ExperimentKind::SweepC {
-                        (fv, sv)
-                    } else {
-                        (sv, fv)
-                    };
-                    ix.find(kind, robot, |cell| {
-                        cell.param("w") == Some(w) && cell.param("c1") == Some(c)
-                    })
-                    .and_then(|cell| ix.stats(&cell))
-                })
-                .collect();
+            let stats = sweep_row_stats(ix, kind, robot, fv, swept);
             let mut r = vec![
                 if i == 0 { robot.clone() } else { String::new() },
                 format!("{fixed_name} = {fv:?}"),
@@ -1091,6 +1065,31 @@ fn cells_csv(ix: &Index<'_>) -> String {
 
 fn write(path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).map_err(|e| Error::io("cannot write", path, e))
+}
+
+/// Statistics of one table row of a w × c sweep: the cells at fixed value `fv` (w for
+/// sweep-c, c for sweep-w) and each swept value, `None` where no cell was run.
+fn sweep_row_stats(
+    ix: &Index<'_>,
+    kind: ExperimentKind,
+    robot: &str,
+    fv: f64,
+    swept: &[f64],
+) -> Vec<Option<CellStats>> {
+    swept
+        .iter()
+        .map(|&sv| {
+            let (w, c) = if kind == ExperimentKind::SweepC {
+                (fv, sv)
+            } else {
+                (sv, fv)
+            };
+            ix.find(kind, robot, |cell| {
+                cell.param("w") == Some(w) && cell.param("c1") == Some(c)
+            })
+            .and_then(|cell| ix.stats(&cell))
+        })
+        .collect()
 }
 
 /// Curves of a cell's runs (those that recorded one), with their stride.
