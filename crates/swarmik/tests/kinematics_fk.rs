@@ -482,3 +482,86 @@ fn quarter_turn_twists_are_exact_and_others_are_not_rounded() {
     let f = robot.fk(&[0.0, 0.0, 0.0]).unwrap()[0];
     assert_eq!(f.z, [0.0, 1.0, 0.0]);
 }
+
+/// Batch FK against single FK, bit for bit, through both `eval` and `eval_lanes`.
+fn assert_batch_matches_single(robot: &Robot, rng: &mut ChaCha8Rng, n: usize) {
+    use swarmik::kinematics::{BatchFk, FkWorkspace};
+    let dof = robot.dof();
+    let ne = robot.end_effectors().len();
+    let qs: Vec<f64> = (0..n).flat_map(|_| random_joints(robot, rng)).collect();
+    let mut batch = BatchFk::new(robot);
+    let mut out = vec![Frame::IDENTITY; n * ne];
+    batch.eval(robot, &qs, &mut out);
+    let mut lanes = vec![Frame::IDENTITY; n * ne];
+    let mut visited = 0;
+    batch.eval_lanes(robot, &qs, |start, m, poses| {
+        assert_eq!(start, visited, "{}: chunks in order", robot.name());
+        assert_eq!(poses.len(), ne);
+        for k in 0..ne {
+            for l in 0..m {
+                lanes[(start + l) * ne + k] = poses.get(k).lane(l);
+            }
+        }
+        visited += m;
+    });
+    assert_eq!(visited, n);
+    let mut ws = FkWorkspace::new(robot);
+    let mut single = vec![Frame::IDENTITY; ne];
+    for i in 0..n {
+        robot.fk_into(&qs[i * dof..(i + 1) * dof], &mut ws, &mut single);
+        for k in 0..ne {
+            assert_eq!(
+                out[i * ne + k],
+                single[k],
+                "{}: eval, vector {i}",
+                robot.name()
+            );
+            assert_eq!(
+                lanes[i * ne + k],
+                single[k],
+                "{}: lanes, vector {i}",
+                robot.name()
+            );
+        }
+    }
+}
+
+#[test]
+fn batch_fk_matches_single_fk_on_general_links_base_and_tool() {
+    let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0005);
+    // Modified DH (the link transform comes before the joint), with a base and a tool.
+    for n in [1, 4, 7] {
+        let rows = random_modified_rows(&mut rng, n);
+        let plain = modified_robot(&rows);
+        let tool = Frame::from_xyz_rpy([10.0, -20.0, 35.0], [0.3, -0.2, 0.5]);
+        let base = Frame::from_xyz_rpy([100.0, 0.0, -50.0], [-0.1, 0.4, 1.2]);
+        let ee = EndEffectorSpec {
+            name: "tool".into(),
+            segment: rows.len() - 1,
+            tool,
+        };
+        let robot = Robot::try_new(
+            "craig_tool",
+            LengthUnit::Millimetre,
+            plain.joints().to_vec(),
+            plain.segments().to_vec(),
+            vec![ee],
+            base,
+        )
+        .unwrap();
+        for m in [1, 3, 4, 9] {
+            assert_batch_matches_single(&robot, &mut rng, m);
+        }
+    }
+    // URDF robots: general origins, arbitrary axes, fixed joints.
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/urdf/");
+    for (file, tip) in [("ur5.urdf", "tool0"), ("panda7.urdf", "flange")] {
+        let robot = swarmik::urdf::from_file(format!("{dir}{file}"), "base_link", &[tip]).unwrap();
+        assert_batch_matches_single(&robot, &mut rng, 11);
+    }
+    // The paper robots (trees and prismatic joints included).
+    for name in swarmik::robots::builtin_names() {
+        let robot = swarmik::robots::builtin(name).unwrap();
+        assert_batch_matches_single(&robot, &mut rng, 6);
+    }
+}

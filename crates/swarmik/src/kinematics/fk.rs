@@ -122,27 +122,35 @@ impl FkWorkspace {
 /// Number of joint vectors evaluated together by [`BatchFk`].
 pub const LANES: usize = 4;
 
-type L = [f64; LANES];
+/// One value for each of [`LANES`] joint vectors.
+pub type Lanes = [f64; LANES];
+type L = Lanes;
 
-/// A frame for [`LANES`] joint vectors at once (structure of arrays).
-#[derive(Debug, Clone, Copy)]
-struct FrameLanes {
-    r: [[L; 3]; 3], // r[col][row][lane]
-    p: [L; 3],
+/// A pose for [`LANES`] joint vectors at once (structure of arrays): what [`BatchFk`]
+/// computes, and what a batch objective reads without unpacking it into [`Frame`]s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseLanes {
+    /// `r[c][i]`: row `i` of rotation column `c` (columns: the frame's x, y and z axes), one
+    /// value per lane.
+    pub r: [[L; 3]; 3],
+    /// `p[i]`: row `i` of the position, one value per lane.
+    pub p: [L; 3],
 }
 
-impl FrameLanes {
-    fn splat(f: &Frame) -> FrameLanes {
+impl PoseLanes {
+    /// `f` in every lane.
+    pub fn splat(f: &Frame) -> PoseLanes {
         let s = |v: f64| [v; LANES];
         let c = |v: [f64; 3]| [s(v[0]), s(v[1]), s(v[2])];
-        FrameLanes {
+        PoseLanes {
             r: [c(f.x), c(f.y), c(f.z)],
             p: c(f.p),
         }
     }
 
+    /// The pose of lane `l` (`l < LANES`).
     #[inline(always)]
-    fn lane(&self, l: usize) -> Frame {
+    pub fn lane(&self, l: usize) -> Frame {
         let c = |v: &[L; 3]| [v[0][l], v[1][l], v[2][l]];
         Frame {
             x: c(&self.r[0]),
@@ -152,51 +160,68 @@ impl FrameLanes {
         }
     }
 
-    #[inline(always)]
-    fn row(&self, row: usize) -> RowLanes {
-        RowLanes {
-            x: self.r[0][row],
-            y: self.r[1][row],
-            z: self.r[2][row],
-            p: self.p[row],
-        }
+    /// `self · tool` in every lane, with the operations of [`Frame::compose`].
+    pub fn compose(&self, tool: &Frame) -> PoseLanes {
+        let mut rows = self.rows::<LANES>(0);
+        apply(&mut rows, &LinkOp::General(*tool));
+        let mut out = *self;
+        out.set_rows(0, &rows);
+        out
     }
 
+    /// The three rows of lanes `o..o + N`.
     #[inline(always)]
-    fn set_row(&mut self, row: usize, v: &RowLanes) {
-        self.r[0][row] = v.x;
-        self.r[1][row] = v.y;
-        self.r[2][row] = v.z;
-        self.p[row] = v.p;
+    fn rows<const N: usize>(&self, o: usize) -> [RowLanes<N>; 3] {
+        let part = |v: &L| -> [f64; N] { std::array::from_fn(|l| v[o + l]) };
+        std::array::from_fn(|row| RowLanes {
+            x: part(&self.r[0][row]),
+            y: part(&self.r[1][row]),
+            z: part(&self.r[2][row]),
+            p: part(&self.p[row]),
+        })
+    }
+
+    /// Stores the three rows of lanes `o..o + N`.
+    #[inline(always)]
+    fn set_rows<const N: usize>(&mut self, o: usize, rows: &[RowLanes<N>; 3]) {
+        for (row, v) in rows.iter().enumerate() {
+            for l in 0..N {
+                self.r[0][row][o + l] = v.x[l];
+                self.r[1][row][o + l] = v.y[l];
+                self.r[2][row][o + l] = v.z[l];
+                self.p[row][o + l] = v.p[l];
+            }
+        }
     }
 }
 
-/// One row `(x, y, z | p)` of a frame for [`LANES`] joint vectors.
+/// One row `(x, y, z | p)` of a frame for `N` joint vectors.
 ///
-/// Right-multiplying a frame by a transform acts on each of its three rows separately, so
-/// [`BatchFk`] runs the whole chain one row at a time: a row is 8 SSE registers and stays in
-/// registers from the base to the tip.
+/// Right-multiplying a frame by a transform acts on each of its three rows separately. The
+/// chain of [`BatchFk`] carries the three rows of two lanes at once: twelve SSE registers, so
+/// they stay in registers from the base to the tip, and three independent dependency chains
+/// keep the floating-point units busy.
 #[derive(Debug, Clone, Copy)]
-struct RowLanes {
-    x: L,
-    y: L,
-    z: L,
-    p: L,
+struct RowLanes<const N: usize> {
+    x: [f64; N],
+    y: [f64; N],
+    z: [f64; N],
+    p: [f64; N],
 }
 
-impl RowLanes {
-    /// `· Rz(θ)·Tz(d)`; the operations of [`Frame::rot_z_trans_z`] (the `d` part only when
-    /// `with_d`: adding `0·z` changes no value).
+impl<const N: usize> RowLanes<N> {
+    /// `· Rz(θ)·Tz(d)`: the operations of [`Frame::rot_z_trans_z`] (the `d` part only when
+    /// `WITH_D`: adding `0·z` changes no value).
     #[inline(always)]
-    fn rot_z_trans_z(&mut self, c: &L, s: &L, d: &L, with_d: bool) {
-        for l in 0..LANES {
+    fn rot_z_trans_z<const WITH_D: bool>(&mut self, j: &JointPart<N>) {
+        for l in 0..N {
             let (x, y) = (self.x[l], self.y[l]);
-            self.x[l] = c[l] * x + s[l] * y;
-            self.y[l] = c[l] * y - s[l] * x;
+            self.x[l] = j.c[l] * x + j.s[l] * y;
+            self.y[l] = j.c[l] * y - j.s[l] * x;
         }
-        if with_d {
-            for l in 0..LANES {
-                self.p[l] += d[l] * self.z[l];
+        if WITH_D {
+            for l in 0..N {
+                self.p[l] += j.d[l] * self.z[l];
             }
         }
     }
@@ -204,54 +229,125 @@ impl RowLanes {
     /// `· Tx(a)`.
     #[inline(always)]
     fn trans_x(&mut self, a: f64) {
-        for l in 0..LANES {
+        for l in 0..N {
             self.p[l] += a * self.x[l];
         }
     }
 
-    /// `· Pre` or `· Post` as planned by [`LinkOp`]. Each special case drops only products
-    /// with an exact 0 or ±1 and sums with an exact 0, so every non-zero result has the same
-    /// bits as the general formulas of [`Frame::trans_x_rot_x`] and [`Frame::compose`].
+    /// `· Rx(π/2)`: y' = z, z' = −y.
     #[inline(always)]
-    fn apply(&mut self, op: &LinkOp, t: &FixedTransform) {
-        match *op {
-            LinkOp::Identity => {}
-            LinkOp::Tx { a } => self.trans_x(a),
-            LinkOp::Quarter { a, neg } => {
-                // Rx(±π/2): y' = ±z, z' = ∓y.
-                if a != 0.0 {
-                    self.trans_x(a);
-                }
-                let (y, z) = (self.y, self.z);
-                if neg {
-                    self.y = z.map(|v| -v);
-                    self.z = y;
-                } else {
-                    self.y = z;
-                    self.z = y.map(|v| -v);
-                }
-            }
-            LinkOp::General => match *t {
-                FixedTransform::Identity => {}
-                FixedTransform::TransXRotX { a, ca, sa } => {
-                    for l in 0..LANES {
-                        let (x, y, z) = (self.x[l], self.y[l], self.z[l]);
-                        self.y[l] = ca * y + sa * z;
-                        self.z[l] = ca * z - sa * y;
-                        self.p[l] += a * x;
-                    }
-                }
-                FixedTransform::General(g) => {
-                    for l in 0..LANES {
-                        let (x, y, z) = (self.x[l], self.y[l], self.z[l]);
-                        self.x[l] = x * g.x[0] + y * g.x[1] + z * g.x[2];
-                        self.y[l] = x * g.y[0] + y * g.y[1] + z * g.y[2];
-                        self.z[l] = x * g.z[0] + y * g.z[1] + z * g.z[2];
-                        self.p[l] += x * g.p[0] + y * g.p[1] + z * g.p[2];
-                    }
-                }
-            },
+    fn quarter_pos(&mut self) {
+        let (y, z) = (self.y, self.z);
+        self.y = z;
+        self.z = y.map(|v| -v);
+    }
+
+    /// `· Rx(−π/2)`: y' = −z, z' = y.
+    #[inline(always)]
+    fn quarter_neg(&mut self) {
+        let (y, z) = (self.y, self.z);
+        self.y = z.map(|v| -v);
+        self.z = y;
+    }
+
+    /// `· Tx(a)·Rx(α)`, the operations of [`Frame::trans_x_rot_x`].
+    #[inline(always)]
+    fn trans_x_rot_x(&mut self, a: f64, ca: f64, sa: f64) {
+        for l in 0..N {
+            let (x, y, z) = (self.x[l], self.y[l], self.z[l]);
+            self.y[l] = ca * y + sa * z;
+            self.z[l] = ca * z - sa * y;
+            self.p[l] += a * x;
         }
+    }
+
+    /// `· g`, the operations of [`Frame::compose`].
+    #[inline(always)]
+    fn general(&mut self, g: &Frame) {
+        for l in 0..N {
+            let (x, y, z) = (self.x[l], self.y[l], self.z[l]);
+            self.x[l] = x * g.x[0] + y * g.x[1] + z * g.x[2];
+            self.y[l] = x * g.y[0] + y * g.y[1] + z * g.y[2];
+            self.z[l] = x * g.z[0] + y * g.z[1] + z * g.z[2];
+            self.p[l] += x * g.p[0] + y * g.p[1] + z * g.p[2];
+        }
+    }
+}
+
+/// `· Pre` or `· Post` as planned by [`LinkOp`] on all three rows. Each special case drops
+/// only products with an exact 0 or ±1 and sums with an exact 0, so every non-zero result
+/// has the same bits as the general formulas of [`Frame::trans_x_rot_x`] and
+/// [`Frame::compose`].
+#[inline(always)]
+fn apply<const N: usize>(rows: &mut [RowLanes<N>; 3], op: &LinkOp) {
+    match *op {
+        LinkOp::Identity => {}
+        LinkOp::Tx { a } => rows.iter_mut().for_each(|r| r.trans_x(a)),
+        LinkOp::RxPos => rows.iter_mut().for_each(|r| r.quarter_pos()),
+        LinkOp::RxNeg => rows.iter_mut().for_each(|r| r.quarter_neg()),
+        LinkOp::TxRxPos { a } => rows.iter_mut().for_each(|r| {
+            r.trans_x(a);
+            r.quarter_pos();
+        }),
+        LinkOp::TxRxNeg { a } => rows.iter_mut().for_each(|r| {
+            r.trans_x(a);
+            r.quarter_neg();
+        }),
+        LinkOp::TxRx { a, ca, sa } => rows.iter_mut().for_each(|r| r.trans_x_rot_x(a, ca, sa)),
+        LinkOp::General(ref g) => rows.iter_mut().for_each(|r| r.general(g)),
+    }
+}
+
+/// One segment's joint motion and `Post` on all three rows: one dispatch per segment into a
+/// monomorphic straight-line body per combination.
+#[inline(always)]
+fn joint_and_post<const N: usize>(
+    rows: &mut [RowLanes<N>; 3],
+    j: &JointPart<N>,
+    with_d: bool,
+    post: &LinkOp,
+) {
+    macro_rules! fused {
+        ($d:literal) => {
+            match *post {
+                LinkOp::Identity => rows.iter_mut().for_each(|r| r.rot_z_trans_z::<$d>(j)),
+                LinkOp::Tx { a } => rows.iter_mut().for_each(|r| {
+                    r.rot_z_trans_z::<$d>(j);
+                    r.trans_x(a);
+                }),
+                LinkOp::RxPos => rows.iter_mut().for_each(|r| {
+                    r.rot_z_trans_z::<$d>(j);
+                    r.quarter_pos();
+                }),
+                LinkOp::RxNeg => rows.iter_mut().for_each(|r| {
+                    r.rot_z_trans_z::<$d>(j);
+                    r.quarter_neg();
+                }),
+                LinkOp::TxRxPos { a } => rows.iter_mut().for_each(|r| {
+                    r.rot_z_trans_z::<$d>(j);
+                    r.trans_x(a);
+                    r.quarter_pos();
+                }),
+                LinkOp::TxRxNeg { a } => rows.iter_mut().for_each(|r| {
+                    r.rot_z_trans_z::<$d>(j);
+                    r.trans_x(a);
+                    r.quarter_neg();
+                }),
+                LinkOp::TxRx { a, ca, sa } => rows.iter_mut().for_each(|r| {
+                    r.rot_z_trans_z::<$d>(j);
+                    r.trans_x_rot_x(a, ca, sa);
+                }),
+                LinkOp::General(ref g) => rows.iter_mut().for_each(|r| {
+                    r.rot_z_trans_z::<$d>(j);
+                    r.general(g);
+                }),
+            }
+        };
+    }
+    if with_d {
+        fused!(true)
+    } else {
+        fused!(false)
     }
 }
 
@@ -262,10 +358,18 @@ enum LinkOp {
     Identity,
     /// `Tx(a)` (α = 0 exactly: cos α = 1, sin α = 0).
     Tx { a: f64 },
-    /// `Tx(a)·Rx(±π/2)` (cos α = 0, sin α = ±1 exactly; `neg` for −π/2).
-    Quarter { a: f64, neg: bool },
-    /// Anything else: the general formulas.
-    General,
+    /// `Rx(π/2)` (cos α = 0, sin α = 1 exactly, a = 0): a swap and a negation.
+    RxPos,
+    /// `Rx(−π/2)`.
+    RxNeg,
+    /// `Tx(a)·Rx(π/2)`.
+    TxRxPos { a: f64 },
+    /// `Tx(a)·Rx(−π/2)`.
+    TxRxNeg { a: f64 },
+    /// `Tx(a)·Rx(α)`, any other α.
+    TxRx { a: f64, ca: f64, sa: f64 },
+    /// A general transform.
+    General(Frame),
 }
 
 impl LinkOp {
@@ -280,49 +384,104 @@ impl LinkOp {
                 }
             }
             FixedTransform::TransXRotX { a, ca, sa } if ca == 0.0 && sa.abs() == 1.0 => {
-                LinkOp::Quarter { a, neg: sa < 0.0 }
+                match (a == 0.0, sa > 0.0) {
+                    (true, true) => LinkOp::RxPos,
+                    (true, false) => LinkOp::RxNeg,
+                    (false, true) => LinkOp::TxRxPos { a },
+                    (false, false) => LinkOp::TxRxNeg { a },
+                }
             }
-            _ => LinkOp::General,
+            FixedTransform::TransXRotX { a, ca, sa } => LinkOp::TxRx { a, ca, sa },
+            FixedTransform::General(g) => LinkOp::General(g),
         }
     }
 }
 
+/// Where a segment's chain continues from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum From {
+    /// The running row (the parent is the previous segment).
+    Running,
+    /// The robot base.
+    Base,
+    /// The stored frame of an earlier segment (a branch point of a tree).
+    Stored(usize),
+}
+
 /// Per-segment plan of [`BatchFk`], fixed at construction.
 #[derive(Debug, Clone, Copy)]
-struct SegmentPlan {
+struct Step {
+    from: From,
     pre: LinkOp,
-    post: LinkOp,
     /// Whether `Tz(d)` is needed (d varies, or is a non-zero constant).
     with_d: bool,
+    post: LinkOp,
     /// The frame is read later by an end-effector or by a child other than the next segment
     /// (which takes it straight from the running row).
     keep: bool,
+}
+
+/// `cos θ`, `sin θ` and `d` of one segment for every lane of the current chunk.
+#[derive(Debug, Clone, Copy)]
+struct JointLanes {
+    c: L,
+    s: L,
+    d: L,
+}
+
+impl JointLanes {
+    /// Lanes `o..o + N`.
+    #[inline(always)]
+    fn part<const N: usize>(&self, o: usize) -> JointPart<N> {
+        let part = |v: &L| -> [f64; N] { std::array::from_fn(|l| v[o + l]) };
+        JointPart {
+            c: part(&self.c),
+            s: part(&self.s),
+            d: part(&self.d),
+        }
+    }
+}
+
+/// `cos θ`, `sin θ` and `d` of one segment for `N` lanes.
+#[derive(Debug, Clone, Copy)]
+struct JointPart<const N: usize> {
+    c: [f64; N],
+    s: [f64; N],
+    d: [f64; N],
 }
 
 /// Batch forward kinematics: many joint vectors per call, [`LANES`] at a time in a
 /// structure-of-arrays layout the compiler vectorises. Allocation-free after construction.
 ///
 /// Per chunk of [`LANES`] joint vectors it first computes the sine and cosine of every joint
-/// angle, then runs the chain one frame row at a time. It performs the floating-point
-/// operations of [`Robot::fk_into`] (minus products with exact zeros and ones), so both give
-/// the same values.
+/// angle, then runs the chain one frame row at a time, each segment one straight-line body
+/// chosen at construction for its kind of link. It performs the floating-point operations
+/// of [`Robot::fk_into`] (minus products with exact zeros and ones), so both give the same
+/// values.
 #[derive(Debug, Clone)]
 pub struct BatchFk {
     /// Lane frames of the segments marked `keep`.
-    frames: Vec<FrameLanes>,
-    plan: Vec<SegmentPlan>,
-    /// Per segment: `(sin θ, cos θ, d)` lanes for the current chunk.
-    scd: Vec<(L, L, L)>,
-    /// Whether end-effector `k` has an identity tool.
-    plain_tool: Vec<bool>,
-    base: FrameLanes,
+    frames: Vec<PoseLanes>,
+    steps: Vec<Step>,
+    /// `(segment, joint, θ₀)` of every revolute segment.
+    revolute: Vec<(usize, usize, f64)>,
+    /// `(segment, joint, d₀)` of every prismatic segment.
+    prismatic: Vec<(usize, usize, f64)>,
+    /// Per segment: `(cos θ, sin θ, d)` lanes for the current chunk.
+    joints: Vec<JointLanes>,
+    /// Per end-effector: its segment and, unless the identity, its tool.
+    ees: Vec<(usize, Option<Frame>)>,
+    /// Per end-effector: its poses for the current chunk.
+    ee_poses: Vec<PoseLanes>,
+    base: PoseLanes,
     dof: usize,
+    n_segments: usize,
 }
 
 impl BatchFk {
     /// Scratch space for `robot`.
     pub fn new(robot: &Robot) -> BatchFk {
-        let base = FrameLanes::splat(robot.base());
+        let base = PoseLanes::splat(robot.base());
         let segs = robot.segments();
         let n = segs.len();
         let mut keep = vec![false; n];
@@ -336,34 +495,57 @@ impl BatchFk {
         for e in robot.end_effectors() {
             keep[e.segment] = true;
         }
-        let plan = segs
+        let steps = segs
             .iter()
-            .zip(&keep)
-            .map(|(s, &keep)| SegmentPlan {
+            .enumerate()
+            .map(|(i, s)| Step {
+                from: match s.parent {
+                    Some(p) if i > 0 && p + 1 == i => From::Running,
+                    Some(p) => From::Stored(p),
+                    None => From::Base,
+                },
                 pre: LinkOp::of(&s.pre),
-                post: LinkOp::of(&s.post),
                 with_d: matches!(s.motion, Motion::Prismatic(_)) || s.d != 0.0,
-                keep,
+                post: LinkOp::of(&s.post),
+                keep: keep[i],
             })
             .collect();
-        let scd = segs
+        let joints = segs
             .iter()
             .map(|s| {
                 let (c0, s0) = s.cs0();
-                ([s0; LANES], [c0; LANES], [s.d; LANES])
+                JointLanes {
+                    c: [c0; LANES],
+                    s: [s0; LANES],
+                    d: [s.d; LANES],
+                }
             })
             .collect();
+        let ees: Vec<(usize, Option<Frame>)> = robot
+            .end_effectors()
+            .iter()
+            .map(|e| (e.segment, (e.tool != Frame::IDENTITY).then_some(e.tool)))
+            .collect();
+        let mut revolute = Vec::new();
+        let mut prismatic = Vec::new();
+        for (i, s) in segs.iter().enumerate() {
+            match s.motion {
+                Motion::Fixed => {}
+                Motion::Revolute(j) => revolute.push((i, j, s.theta)),
+                Motion::Prismatic(j) => prismatic.push((i, j, s.d)),
+            }
+        }
         BatchFk {
             frames: vec![base; n],
-            plan,
-            scd,
-            plain_tool: robot
-                .end_effectors()
-                .iter()
-                .map(|e| e.tool == Frame::IDENTITY)
-                .collect(),
+            steps,
+            revolute,
+            prismatic,
+            joints,
+            ee_poses: vec![base; ees.len()],
+            ees,
             base,
             dof: robot.dof(),
+            n_segments: n,
         }
     }
 
@@ -372,81 +554,154 @@ impl BatchFk {
     /// at `out[i·n_ee + k]`). Panics if `out` is too short or `robot` is not the robot this
     /// `BatchFk` was made for (programming errors, not user ones).
     pub fn eval(&mut self, robot: &Robot, qs: &[f64], out: &mut [Frame]) {
+        let ne = self.ees.len();
+        let n = qs.len() / self.dof.max(1);
+        assert!(out.len() >= n * ne, "BatchFk::eval: output too short");
+        self.eval_lanes(robot, qs, |start, m, poses| {
+            let o = &mut out[start * ne..(start + m) * ne];
+            for k in 0..ne {
+                let pose = poses.get(k);
+                for l in 0..m {
+                    o[l * ne + k] = pose.lane(l);
+                }
+            }
+        });
+    }
+
+    /// Evaluates `qs.len() / dof` joint vectors (particle-major) [`LANES`] at a time and,
+    /// after each chunk, calls `visit(start, m, poses)`: joint vectors `start..start + m`
+    /// (`m ≤ LANES`) are done, `poses.get(k)` holds end-effector `k`'s poses in lanes `0..m`
+    /// (the other lanes hold unspecified finite values). A batch objective reads the lanes
+    /// directly, without unpacking them into [`Frame`]s. Panics if `robot` is not the robot
+    /// this `BatchFk` was made for.
+    pub fn eval_lanes<F>(&mut self, robot: &Robot, qs: &[f64], mut visit: F)
+    where
+        F: FnMut(usize, usize, &ChunkPoses<'_>),
+    {
         let dof = self.dof;
         assert!(
-            robot.dof() == dof && robot.segments().len() == self.frames.len(),
-            "BatchFk::eval: a different robot than the one given to BatchFk::new"
+            robot.dof() == dof && robot.segments().len() == self.n_segments,
+            "BatchFk: a different robot than the one given to BatchFk::new"
         );
-        let n = qs.len() / dof;
-        let ne = robot.end_effectors().len();
-        assert!(out.len() >= n * ne, "BatchFk::eval: output too short");
+        let n = qs.len() / dof.max(1);
         let mut start = 0;
         while start < n {
             let m = (n - start).min(LANES);
-            self.eval_chunk(robot, &qs[start * dof..(start + m) * dof], m);
-            for (k, e) in robot.end_effectors().iter().enumerate() {
-                let f = &self.frames[e.segment];
-                let o = &mut out[start * ne..(start + m) * ne];
-                if self.plain_tool[k] {
-                    for l in 0..m {
-                        o[l * ne + k] = f.lane(l);
-                    }
-                } else {
-                    for l in 0..m {
-                        o[l * ne + k] = f.lane(l).compose(&e.tool);
-                    }
+            let chunk = &qs[start * dof..(start + m) * dof];
+            joint_lanes(
+                &self.revolute,
+                &self.prismatic,
+                chunk,
+                dof,
+                m,
+                &mut self.joints,
+            );
+            chain(&self.steps, &self.joints, &self.base, &mut self.frames);
+            for ((seg, tool), pose) in self.ees.iter().zip(self.ee_poses.iter_mut()) {
+                if let Some(t) = tool {
+                    *pose = self.frames[*seg].compose(t);
                 }
             }
+            let poses = ChunkPoses {
+                frames: &self.frames,
+                tooled: &self.ee_poses,
+                ees: &self.ees,
+            };
+            visit(start, m, &poses);
             start += m;
         }
     }
+}
 
-    fn eval_chunk(&mut self, robot: &Robot, qs: &[f64], m: usize) {
-        let dof = self.dof;
-        let segs = robot.segments();
-        // Phase 1: sin and cos of every revolute joint angle, d of every prismatic joint.
-        // These are independent of each other and of the frames, so they pipeline well.
-        for (s, scd) in segs.iter().zip(self.scd.iter_mut()) {
-            match s.motion {
-                Motion::Fixed => {}
-                Motion::Revolute(j) => {
-                    let mut q = [0.0; LANES];
-                    for (l, ql) in q.iter_mut().enumerate().take(m) {
-                        *ql = qs[l * dof + j];
-                    }
-                    for ql in q.iter_mut() {
-                        *ql += s.theta;
-                    }
-                    (scd.0, scd.1) = sin_cos_lanes(&q);
-                }
-                Motion::Prismatic(j) => {
-                    for (l, dl) in scd.2.iter_mut().enumerate().take(m) {
-                        *dl = s.d + qs[l * dof + j];
-                    }
-                }
+/// The end-effector poses of one chunk of [`BatchFk::eval_lanes`].
+#[derive(Debug, Clone, Copy)]
+pub struct ChunkPoses<'a> {
+    frames: &'a [PoseLanes],
+    tooled: &'a [PoseLanes],
+    ees: &'a [(usize, Option<Frame>)],
+}
+
+impl ChunkPoses<'_> {
+    /// Number of end-effectors.
+    pub fn len(&self) -> usize {
+        self.ees.len()
+    }
+
+    /// Whether the robot has no end-effector (never, for a valid robot).
+    pub fn is_empty(&self) -> bool {
+        self.ees.is_empty()
+    }
+
+    /// End-effector `k`'s poses (tool included). Panics if `k ≥ len()`.
+    #[inline(always)]
+    pub fn get(&self, k: usize) -> &PoseLanes {
+        let (seg, tool) = &self.ees[k];
+        match tool {
+            None => &self.frames[*seg],
+            Some(_) => &self.tooled[k],
+        }
+    }
+}
+
+/// Phase 1 of a chunk: `cos θ`, `sin θ` of every revolute joint and `d` of every prismatic
+/// joint, for `m` joint vectors (lanes `m..` repeat lane 0's value, so stay finite). These
+/// are independent of each other and of the frames, so they pipeline well.
+#[inline(always)]
+fn joint_lanes(
+    revolute: &[(usize, usize, f64)],
+    prismatic: &[(usize, usize, f64)],
+    qs: &[f64],
+    dof: usize,
+    m: usize,
+    joints: &mut [JointLanes],
+) {
+    let gather = |j: usize, offset: f64| {
+        let mut q = [qs[j]; LANES];
+        if m == LANES {
+            for l in 1..LANES {
+                q[l] = qs[l * dof + j];
+            }
+        } else {
+            for l in 1..m {
+                q[l] = qs[l * dof + j];
             }
         }
-        // Phase 2: the chain, parents first, one frame row at a time.
-        for row in 0..3 {
-            let mut cur = self.base.row(row);
-            // The segment whose frame `cur` holds.
-            let mut held: Option<usize> = None;
-            for (i, s) in segs.iter().enumerate() {
-                if s.parent != held {
-                    cur = match s.parent {
-                        Some(p) => self.frames[p].row(row),
-                        None => self.base.row(row),
-                    };
-                }
-                let plan = &self.plan[i];
-                let (sn, cs, d) = &self.scd[i];
-                cur.apply(&plan.pre, &s.pre);
-                cur.rot_z_trans_z(cs, sn, d, plan.with_d);
-                cur.apply(&plan.post, &s.post);
-                if plan.keep {
-                    self.frames[i].set_row(row, &cur);
-                }
-                held = Some(i);
+        for ql in q.iter_mut() {
+            *ql += offset;
+        }
+        q
+    };
+    for &(seg, j, theta) in revolute {
+        let (s, c) = sin_cos_lanes(&gather(j, theta));
+        let jl = &mut joints[seg];
+        jl.s = s;
+        jl.c = c;
+    }
+    for &(seg, j, d) in prismatic {
+        joints[seg].d = gather(j, d);
+    }
+}
+
+/// Lanes the chain carries at once (with all three rows).
+const CHAIN_LANES: usize = 4;
+
+/// Phase 2 of a chunk: the chain, parents first, [`CHAIN_LANES`] lanes and all three frame
+/// rows at a time.
+#[inline(always)]
+fn chain(steps: &[Step], joints: &[JointLanes], base: &PoseLanes, frames: &mut [PoseLanes]) {
+    for h in 0..LANES / CHAIN_LANES {
+        let o = h * CHAIN_LANES;
+        let mut cur = base.rows::<CHAIN_LANES>(o);
+        for ((i, st), jl) in steps.iter().enumerate().zip(joints) {
+            match st.from {
+                From::Running => {}
+                From::Base => cur = base.rows(o),
+                From::Stored(p) => cur = frames[p].rows(o),
+            }
+            apply(&mut cur, &st.pre);
+            joint_and_post(&mut cur, &jl.part(o), st.with_d, &st.post);
+            if st.keep {
+                frames[i].set_rows(o, &cur);
             }
         }
     }

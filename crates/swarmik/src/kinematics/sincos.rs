@@ -3,11 +3,12 @@
 //! Forward kinematics spends much of its time in `sin` and `cos` of the joint angles. The
 //! platform `libm` is accurate but opaque to the vectoriser and may differ between
 //! platforms. This version reduces the angle by π/2 (Cody–Waite, two-part constant, exact for
-//! the small quadrant counts of joint angles) and evaluates the Cephes minimax polynomials (Estrin's scheme) on
-//! [−π/4, π/4]. It uses only IEEE-754 `+ − ×` and `abs` — the quadrant count is rounded with
-//! the `1.5·2⁵²` trick and the quadrant fix-up is a product with exact 0/±1 factors — so it is
-//! deterministic on every platform, has no branch, no call and no integer conversion, and a
-//! loop over lanes vectorises on baseline x86-64 (SSE2). The error
+//! the small quadrant counts of joint angles) and evaluates the Cephes minimax polynomials
+//! (Estrin's scheme) on [−π/4, π/4]. It uses only IEEE-754 `+ − ×` and bit operations on the
+//! same registers — the quadrant count is rounded with the `1.5·2⁵²` trick, which also leaves
+//! it in the low mantissa bits, and the quadrant fix-up is a swap and sign flips by XOR — so it
+//! is deterministic on every platform, has no branch, no call and no float-to-integer
+//! conversion, and a loop over lanes vectorises on baseline x86-64 (SSE2). The error
 //! is within 2 ulp of the true value for |x| < 1e5 (tested against `f64::sin_cos`). Non-finite
 //! input gives NaN.
 
@@ -51,6 +52,27 @@ fn polys(z: f64) -> (f64, f64) {
     (ps, pc)
 }
 
+/// The quadrant fix-up from the bits of `y = x·2/π + 1.5·2⁵²`, whose two lowest mantissa
+/// bits are `k mod 4` (two's complement, so negative `k` works too):
+///
+/// * odd `k` swaps sine and cosine (`t = (s ⊕ c) ∧ mask` exchanges them by two XORs);
+/// * bit 1 of `k` negates the sine, bit 1 of `k + 1` the cosine (an XOR of the sign bit).
+///
+/// Only 64-bit AND, XOR, add, subtract and shift, which SSE2 has in packed form, so a loop
+/// over lanes stays vectorised; the result is exactly `±s` or `±c`.
+#[inline(always)]
+fn fix_quadrant(ybits: u64, s: f64, c: f64) -> (f64, f64) {
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let swap = 0u64.wrapping_sub(ybits & 1);
+    let t = (sb ^ cb) & swap;
+    let sin_sign = (ybits & 2) << 62;
+    let cos_sign = (ybits.wrapping_add(1) & 2) << 62;
+    (
+        f64::from_bits((sb ^ t) ^ sin_sign),
+        f64::from_bits((cb ^ t) ^ cos_sign),
+    )
+}
+
 /// Returns `(sin x, cos x)`.
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
@@ -61,16 +83,8 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let (ps, pc) = polys(z);
     let s = r + r * z * ps;
     let c = 1.0 - 0.5 * z + z * z * pc;
-    // x = k·π/2 + r = h·π + δ·π/2 + r with h = round(k/2), δ = k − 2h ∈ {−1, 0, 1}:
-    //   sin x = (−1)^h · (s·[δ = 0] + c·δ),   cos x = (−1)^h · (c·[δ = 0] − s·δ).
-    // Every factor is an exact 0 or ±1, so the result is exactly ±s or ±c. Only float
-    // arithmetic (no integer conversion), so a loop over lanes vectorises.
-    let h = (k * 0.5 + ROUND_MAGIC) - ROUND_MAGIC;
-    let delta = k - 2.0 * h;
-    let even = 1.0 - delta * delta;
-    let h2 = (h * 0.5 + ROUND_MAGIC) - ROUND_MAGIC;
-    let sign = 1.0 - 2.0 * (h - 2.0 * h2).abs();
-    (sign * (s * even + c * delta), sign * (c * even - s * delta))
+    // x = k·π/2 + r: sin x and cos x are ±sin r or ±cos r by k mod 4.
+    fix_quadrant(y.to_bits(), s, c)
 }
 
 /// `(sin x, cos x)` of every lane, with exactly the operations of [`sin_cos`] (so the same
@@ -78,12 +92,14 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// instruction per register on SSE2.
 #[inline(always)]
 pub(crate) fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
-    let mut k = [0.0; N];
+    let mut yb = [0u64; N];
     let mut r = [0.0; N];
     let mut z = [0.0; N];
     for l in 0..N {
-        k[l] = (x[l] * FRAC_2_PI + ROUND_MAGIC) - ROUND_MAGIC;
-        r[l] = (x[l] - k[l] * PIO2_HI) - k[l] * PIO2_LO;
+        let y = x[l] * FRAC_2_PI + ROUND_MAGIC;
+        yb[l] = y.to_bits();
+        let k = y - ROUND_MAGIC;
+        r[l] = (x[l] - k * PIO2_HI) - k * PIO2_LO;
         z[l] = r[l] * r[l];
     }
     let mut s = [0.0; N];
@@ -97,13 +113,7 @@ pub(crate) fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]
     let mut sin = [0.0; N];
     let mut cos = [0.0; N];
     for l in 0..N {
-        let h = (k[l] * 0.5 + ROUND_MAGIC) - ROUND_MAGIC;
-        let delta = k[l] - 2.0 * h;
-        let even = 1.0 - delta * delta;
-        let h2 = (h * 0.5 + ROUND_MAGIC) - ROUND_MAGIC;
-        let sign = 1.0 - 2.0 * (h - 2.0 * h2).abs();
-        sin[l] = sign * (s[l] * even + c[l] * delta);
-        cos[l] = sign * (c[l] * even - s[l] * delta);
+        (sin[l], cos[l]) = fix_quadrant(yb[l], s[l], c[l]);
     }
     (sin, cos)
 }
