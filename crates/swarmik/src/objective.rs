@@ -10,8 +10,8 @@
 use crate::error::{Error, Result};
 use crate::goal::{Goal, GoalMode};
 use crate::kinematics::{
-    orientation_error, pose_errors, rotation_error_vector, BatchFk, FkWorkspace, Frame, LengthUnit,
-    Robot,
+    pose_errors, rotation_error_vector, BatchFk, FkWorkspace, Frame, Lanes, LengthUnit, PoseLanes,
+    Robot, LANES,
 };
 use crate::pso::Objective;
 use serde::{Deserialize, Serialize};
@@ -157,7 +157,8 @@ impl<'a> PoseObjective<'a> {
         self.orientation_tolerance
     }
 
-    #[inline]
+    /// The fitness from unpacked poses: the reference the batch path is tested against.
+    #[cfg(test)]
     fn fitness_of(&self, poses: &[Frame]) -> f64 {
         let mut f = 0.0;
         for ((pose, t), on) in poses
@@ -172,7 +173,7 @@ impl<'a> PoseObjective<'a> {
             ];
             f += (dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]).sqrt();
             if *on != 0.0 {
-                f += self.lambda * orientation_error(pose, &t.pose);
+                f += self.lambda * crate::kinematics::orientation_error(pose, &t.pose);
             }
         }
         f
@@ -210,6 +211,29 @@ impl<'a> PoseObjective<'a> {
             success: ok,
         }
     }
+}
+
+/// `sin` and `cos` of the rotation angle between each lane's pose and `target`, with the
+/// operations of [`crate::kinematics::orientation_error`] (whose `atan2` of them is the angle).
+#[inline(always)]
+fn rotation_sin_cos(pose: &PoseLanes, target: &Frame) -> (Lanes, Lanes) {
+    let t = [target.x, target.y, target.z];
+    let mut sin = [0.0; LANES];
+    let mut cos = [0.0; LANES];
+    for l in 0..LANES {
+        // M_ij = t_i · r_j  (M = R*ᵀ R), r_j = column j of the lane's rotation.
+        let m = |i: usize, j: usize| {
+            let r = &pose.r[j];
+            t[i][0] * r[0][l] + t[i][1] * r[1][l] + t[i][2] * r[2][l]
+        };
+        let tr = m(0, 0) + m(1, 1) + m(2, 2);
+        let vx = m(2, 1) - m(1, 2);
+        let vy = m(0, 2) - m(2, 0);
+        let vz = m(1, 0) - m(0, 1);
+        sin[l] = 0.5 * (vx * vx + vy * vy + vz * vz).sqrt();
+        cos[l] = 0.5 * (tr - 1.0);
+    }
+    (sin, cos)
 }
 
 /// Whether one end-effector's pose meets its target's tolerances.
@@ -255,17 +279,36 @@ impl Objective for PoseObjective<'_> {
         }
     }
 
+    // Lane loops index several arrays in step, which is what the vectoriser needs to see.
+    #[allow(clippy::needless_range_loop)]
     fn evaluate(&self, ws: &mut PoseWorkspace, xs: &[f64], out: &mut [f64]) {
-        let ne = self.robot.end_effectors().len();
-        let n = xs.len() / self.robot.dof();
-        if ws.poses.len() < n * ne {
-            // Grows once, on the first batch; later batches of the same size reuse it.
-            ws.poses.resize(n * ne, Frame::IDENTITY);
-        }
-        ws.batch.eval(self.robot, xs, &mut ws.poses[..n * ne]);
-        for (i, o) in out.iter_mut().enumerate().take(n) {
-            *o = self.fitness_of(&ws.poses[i * ne..(i + 1) * ne]);
-        }
+        // The fitness of `fitness_of`, computed on the batch FK's lanes directly (the same
+        // operations in the same order, so the same bits, without unpacking into frames).
+        let targets = &self.goal.targets;
+        let on = &self.orientation_on;
+        let lambda = self.lambda;
+        ws.batch.eval_lanes(self.robot, xs, |start, m, poses| {
+            let mut f = [0.0; LANES];
+            for (k, (t, on)) in targets.iter().zip(on).enumerate() {
+                let pose = poses.get(k);
+                let t = &t.pose;
+                for l in 0..LANES {
+                    let dp = [
+                        pose.p[0][l] - t.p[0],
+                        pose.p[1][l] - t.p[1],
+                        pose.p[2][l] - t.p[2],
+                    ];
+                    f[l] += (dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]).sqrt();
+                }
+                if *on != 0.0 {
+                    let (sin, cos) = rotation_sin_cos(pose, t);
+                    for l in 0..m {
+                        f[l] += lambda * sin[l].atan2(cos[l]);
+                    }
+                }
+            }
+            out[start..start + m].copy_from_slice(&f[..m]);
+        });
     }
 
     fn goal_reached(&self, ws: &mut PoseWorkspace, x: &[f64], _f: f64) -> bool {
@@ -290,5 +333,54 @@ impl Objective for PoseObjective<'_> {
                         self.orientation_tolerance,
                     )
                 })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The batch fitness (lanes, no frames) equals the fitness of single-FK poses bit for
+    /// bit, for full-pose and position-only targets and batch sizes around the lane count.
+    #[test]
+    fn batch_fitness_equals_frame_fitness() -> Result<()> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for name in ["articulated6_big", "dual_arm17", "scara4"] {
+            let robot = crate::robots::builtin(name)?;
+            let mut goal = Goal::from_fk(&robot, &robot.middle())?;
+            for position_only in [false, true] {
+                if position_only {
+                    for t in &mut goal.targets {
+                        t.mode = GoalMode::PositionOnly;
+                    }
+                }
+                let obj = PoseObjective::new(&robot, goal.clone(), 0.1, Tolerances::default())?;
+                let mut ws = obj.workspace();
+                for n in [1, 3, 4, 5, 13] {
+                    let xs: Vec<f64> = (0..n * robot.dof())
+                        .map(|i| {
+                            let j = i % robot.dof();
+                            rng.random_range(obj.lower()[j]..=obj.upper()[j])
+                        })
+                        .collect();
+                    let mut f = vec![f64::NAN; n];
+                    obj.evaluate(&mut ws, &xs, &mut f);
+                    let mut single = FkWorkspace::new(&robot);
+                    let mut poses = vec![Frame::IDENTITY; robot.end_effectors().len()];
+                    for (i, q) in xs.chunks_exact(robot.dof()).enumerate() {
+                        robot.fk_into(q, &mut single, &mut poses);
+                        let reference = obj.fitness_of(&poses);
+                        assert!(reference > 0.0);
+                        assert_eq!(
+                            f[i].to_bits(),
+                            reference.to_bits(),
+                            "{name}, n = {n}, i = {i}"
+                        );
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 }

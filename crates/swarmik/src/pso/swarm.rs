@@ -255,6 +255,8 @@ struct Run<'a, O: Objective> {
     /// The particle whose personal best is the global best, if any.
     owner: Option<usize>,
     scratch: Vec<f64>,
+    /// The `2·n·d` random words of one buffered move.
+    draws: Vec<u64>,
     centroid: Vec<f64>,
     order: Vec<usize>,
     stagnation: StagnationDetector,
@@ -307,6 +309,7 @@ impl<'a, O: Objective> Run<'a, O> {
             gbest_f: f64::INFINITY,
             owner: None,
             scratch: vec![0.0; d],
+            draws: vec![0; 2 * n * d],
             centroid: vec![0.0; d],
             order: (0..n).collect(),
             stagnation: StagnationDetector::new(),
@@ -337,9 +340,66 @@ impl<'a, O: Objective> Run<'a, O> {
 
     /// The velocity and position update of every particle, then evaluation and best update.
     fn step(&mut self, w: f64, c1: f64, c2: f64) {
+        match self.edge {
+            Edge::Clamp => self.move_buffered::<false>(w, c1, c2),
+            Edge::Reflect => self.move_buffered::<true>(w, c1, c2),
+            Edge::Resample => self.move_resample(w, c1, c2),
+        }
+        self.evaluate_swarm();
+        if self.update_bests() {
+            self.improved();
+        }
+    }
+
+    /// The move for the clamp (`REFLECT = false`) and reflect edges. Their edge handling
+    /// draws no random number, so every `r1, r2` of the step is drawn up front in one bulk
+    /// fill — the same numbers in the same order as one draw at a time — and the loop
+    /// handles the edges with selects instead of branches (particles cross the edges too
+    /// irregularly for branch prediction).
+    fn move_buffered<const REFLECT: bool>(&mut self, w: f64, c1: f64, c2: f64) {
+        let d = self.d;
+        self.rng.fill(&mut self.draws[..]);
+        let rows = self
+            .x
+            .chunks_exact_mut(d)
+            .zip(self.v.chunks_exact_mut(d))
+            .zip(self.pbest.chunks_exact(d))
+            .zip(self.draws.chunks_exact(2 * d));
+        for (((x, v), p), r) in rows {
+            let coords = x
+                .iter_mut()
+                .zip(v.iter_mut())
+                .zip(p)
+                .zip(&self.gbest)
+                .zip(&self.vmax)
+                .zip(self.slo.iter().zip(&self.shi))
+                .zip(r.chunks_exact(2));
+            for ((((((xj, vj), &pj), &gj), &vmax), (&lo, &hi)), r) in coords {
+                let (r1, r2) = (unit_f64(r[0]), unit_f64(r[1]));
+                let vn = w * *vj + c1 * r1 * (pj - *xj) + c2 * r2 * (gj - *xj);
+                // max/min rather than clamp: a NaN velocity becomes ±v_max instead of panicking.
+                let vn = vn.max(-vmax).min(vmax);
+                let xn = *xj + vn;
+                let (below, above) = (xn < lo, xn > hi);
+                let (xe, ve) = if REFLECT {
+                    let xr = if below { 2.0 * lo - xn } else { 2.0 * hi - xn };
+                    (xr.max(lo).min(hi), -vn)
+                } else {
+                    (if below { lo } else { hi }, vn * -0.5)
+                };
+                let out = below | above;
+                let xn = if out { xe } else { xn };
+                // A NaN position (only from a NaN velocity) goes back into the box.
+                *xj = if xn.is_nan() { lo } else { xn };
+                *vj = if out { ve } else { vn };
+            }
+        }
+    }
+
+    /// The move for the re-sampling edge, whose re-draws interleave with `r1, r2`.
+    fn move_resample(&mut self, w: f64, c1: f64, c2: f64) {
         let d = self.d;
         let rng = &mut self.rng;
-        let edge = self.edge;
         let rows = self
             .x
             .chunks_exact_mut(d)
@@ -357,41 +417,18 @@ impl<'a, O: Objective> Run<'a, O> {
                 let r1 = rng.random::<f64>();
                 let r2 = rng.random::<f64>();
                 let mut vn = w * *vj + c1 * r1 * (pj - *xj) + c2 * r2 * (gj - *xj);
-                // max/min rather than clamp: a NaN velocity becomes ±v_max instead of panicking.
                 vn = vn.max(-vmax).min(vmax);
                 let mut xn = *xj + vn;
                 if xn < lo || xn > hi {
-                    match edge {
-                        Edge::Clamp => {
-                            xn = if xn < lo { lo } else { hi };
-                            vn *= -0.5;
-                        }
-                        Edge::Reflect => {
-                            xn = if xn < lo {
-                                2.0 * lo - xn
-                            } else {
-                                2.0 * hi - xn
-                            };
-                            xn = xn.max(lo).min(hi);
-                            vn = -vn;
-                        }
-                        Edge::Resample => {
-                            xn = lo + (hi - lo) * rng.random::<f64>();
-                            vn = vmax * (2.0 * rng.random::<f64>() - 1.0);
-                        }
-                    }
+                    xn = lo + (hi - lo) * rng.random::<f64>();
+                    vn = vmax * (2.0 * rng.random::<f64>() - 1.0);
                 }
-                // A NaN position (only from a NaN velocity) goes back into the box.
                 if xn.is_nan() {
                     xn = lo;
                 }
                 *xj = xn;
                 *vj = vn;
             }
-        }
-        self.evaluate_swarm();
-        if self.update_bests() {
-            self.improved();
         }
     }
 
@@ -578,6 +615,13 @@ impl<'a, O: Objective> Run<'a, O> {
             None
         }
     }
+}
+
+/// A word as `rng.random::<f64>()` turns it into a number in `[0, 1)` (the top 53 bits).
+#[inline(always)]
+fn unit_f64(word: u64) -> f64 {
+    const SCALE: f64 = 1.0 / (1u64 << 53) as f64;
+    SCALE * (word >> 11) as f64
 }
 
 /// NaN becomes +∞; in penalty mode adds `penalty` per coordinate outside `[lo, hi]`.
