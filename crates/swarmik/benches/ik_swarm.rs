@@ -1,14 +1,17 @@
 //! Swarm throughput on the IK objective, against argmin's `ParticleSwarm` on the same objective
 //! and budget, and MuPSO's solve time on the paper robots.
 //!
-//! `cargo bench -p swarmik --bench ik_swarm`
-
-// criterion_group! generates undocumented functions.
-#![allow(missing_docs)]
+//! `cargo bench -p swarmik --bench ik_swarm`; on a shared machine,
+//! `SWARMIK_BENCH_CPU=1 cargo bench -p swarmik --bench ik_swarm` measures the benchmark
+//! thread's on-CPU time instead of wall time.
 
 use argmin::core::{CostFunction, Executor};
 use argmin::solver::particleswarm::ParticleSwarm;
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+mod common;
+
+use common::{on_cpu_requested, OnCpu};
+use criterion::measurement::Measurement;
+use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput};
 use rand08::SeedableRng;
 use std::cell::RefCell;
 use std::hint::black_box;
@@ -45,9 +48,14 @@ impl CostFunction for ArgminCost<'_> {
     }
 }
 
-fn evals_per_second(c: &mut Criterion) {
+fn evals_per_second<M: Measurement>(c: &mut Criterion<M>, on_cpu: bool) {
     let mut g = c.benchmark_group("swarm_evaluations");
     g.sample_size(20);
+    if on_cpu {
+        // The on-CPU clock advances in scheduler ticks (~4 ms): few, long, equal samples.
+        g.sampling_mode(SamplingMode::Flat)
+            .measurement_time(std::time::Duration::from_secs(6));
+    }
     for name in ["articulated6_big", "dual_arm17"] {
         let robot = swarmik::robots::builtin(name).expect("built-in robot");
         let obj = objective(&robot);
@@ -90,7 +98,7 @@ fn evals_per_second(c: &mut Criterion) {
     g.finish();
 }
 
-fn mupso_solve_time(c: &mut Criterion) {
+fn mupso_solve_time<M: Measurement>(c: &mut Criterion<M>) {
     let mut g = c.benchmark_group("mupso_solve");
     g.sample_size(10);
     for name in [
@@ -124,5 +132,18 @@ fn mupso_solve_time(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, evals_per_second, mupso_solve_time);
-criterion_main!(benches);
+fn main() {
+    if on_cpu_requested() {
+        let mut c = Criterion::default()
+            .with_measurement(OnCpu)
+            .configure_from_args();
+        evals_per_second(&mut c, true);
+        mupso_solve_time(&mut c);
+        c.final_summary();
+    } else {
+        let mut c = Criterion::default().configure_from_args();
+        evals_per_second(&mut c, false);
+        mupso_solve_time(&mut c);
+        c.final_summary();
+    }
+}
