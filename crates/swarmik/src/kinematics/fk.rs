@@ -198,9 +198,8 @@ impl PoseLanes {
 /// One row `(x, y, z | p)` of a frame for `N` joint vectors.
 ///
 /// Right-multiplying a frame by a transform acts on each of its three rows separately. The
-/// chain of [`BatchFk`] carries the three rows of two lanes at once: twelve SSE registers, so
-/// they stay in registers from the base to the tip, and three independent dependency chains
-/// keep the floating-point units busy.
+/// chain of [`BatchFk`] carries the three rows at once, so three independent dependency
+/// chains keep the floating-point units busy.
 #[derive(Debug, Clone, Copy)]
 struct RowLanes<const N: usize> {
     x: [f64; N],
@@ -682,7 +681,9 @@ fn joint_lanes(
     }
 }
 
-/// Lanes the chain carries at once (with all three rows).
+/// Lanes the chain carries at once (with all three rows). All four measured faster overall
+/// than two (fewer loads and stores per pose, though some values spill); see
+/// `docs/performance.md`.
 const CHAIN_LANES: usize = 4;
 
 /// Phase 2 of a chunk: the chain, parents first, [`CHAIN_LANES`] lanes and all three frame
