@@ -297,8 +297,7 @@ fn apply<const N: usize>(rows: &mut [RowLanes<N>; 3], op: &LinkOp) {
     }
 }
 
-/// One segment's joint motion and `Post` on all three rows: one dispatch per segment into a
-/// monomorphic straight-line body per combination.
+/// One segment's joint motion and `Post` on all three rows.
 #[inline(always)]
 fn joint_and_post<const N: usize>(
     rows: &mut [RowLanes<N>; 3],
@@ -306,48 +305,12 @@ fn joint_and_post<const N: usize>(
     with_d: bool,
     post: &LinkOp,
 ) {
-    macro_rules! fused {
-        ($d:literal) => {
-            match *post {
-                LinkOp::Identity => rows.iter_mut().for_each(|r| r.rot_z_trans_z::<$d>(j)),
-                LinkOp::Tx { a } => rows.iter_mut().for_each(|r| {
-                    r.rot_z_trans_z::<$d>(j);
-                    r.trans_x(a);
-                }),
-                LinkOp::RxPos => rows.iter_mut().for_each(|r| {
-                    r.rot_z_trans_z::<$d>(j);
-                    r.quarter_pos();
-                }),
-                LinkOp::RxNeg => rows.iter_mut().for_each(|r| {
-                    r.rot_z_trans_z::<$d>(j);
-                    r.quarter_neg();
-                }),
-                LinkOp::TxRxPos { a } => rows.iter_mut().for_each(|r| {
-                    r.rot_z_trans_z::<$d>(j);
-                    r.trans_x(a);
-                    r.quarter_pos();
-                }),
-                LinkOp::TxRxNeg { a } => rows.iter_mut().for_each(|r| {
-                    r.rot_z_trans_z::<$d>(j);
-                    r.trans_x(a);
-                    r.quarter_neg();
-                }),
-                LinkOp::TxRx { a, ca, sa } => rows.iter_mut().for_each(|r| {
-                    r.rot_z_trans_z::<$d>(j);
-                    r.trans_x_rot_x(a, ca, sa);
-                }),
-                LinkOp::General(ref g) => rows.iter_mut().for_each(|r| {
-                    r.rot_z_trans_z::<$d>(j);
-                    r.general(g);
-                }),
-            }
-        };
-    }
     if with_d {
-        fused!(true)
+        rows.iter_mut().for_each(|r| r.rot_z_trans_z::<true>(j));
     } else {
-        fused!(false)
+        rows.iter_mut().for_each(|r| r.rot_z_trans_z::<false>(j));
     }
+    apply(rows, post);
 }
 
 /// How [`BatchFk`] applies one `Pre`/`Post` transform, chosen once per robot.
