@@ -62,28 +62,31 @@ impl Robot {
         jac: &mut DMatrix<f64>,
     ) {
         self.fk_into(q, ws, poses);
-        jac.fill(0.0);
+        let rows = jac.nrows();
+        // Column-major storage: rows 6k..6k+6 of column j are contiguous.
+        let data = jac.as_mut_slice();
+        data.fill(0.0);
         for (k, (e, pose)) in self.end_effectors().iter().zip(poses.iter()).enumerate() {
             let pe = pose.p;
             for &j in &e.joints {
                 let s = self.segment_of_joint(j);
                 let jf = &ws.joint_frames[s];
                 let z = jf.z;
-                let r = 6 * k;
+                let col = &mut data[j * rows + 6 * k..j * rows + 6 * k + 6];
                 match self.segments()[s].motion {
                     Motion::Revolute(_) => {
                         let d = [pe[0] - jf.p[0], pe[1] - jf.p[1], pe[2] - jf.p[2]];
-                        jac[(r, j)] = z[1] * d[2] - z[2] * d[1];
-                        jac[(r + 1, j)] = z[2] * d[0] - z[0] * d[2];
-                        jac[(r + 2, j)] = z[0] * d[1] - z[1] * d[0];
-                        jac[(r + 3, j)] = z[0];
-                        jac[(r + 4, j)] = z[1];
-                        jac[(r + 5, j)] = z[2];
+                        col[0] = z[1] * d[2] - z[2] * d[1];
+                        col[1] = z[2] * d[0] - z[0] * d[2];
+                        col[2] = z[0] * d[1] - z[1] * d[0];
+                        col[3] = z[0];
+                        col[4] = z[1];
+                        col[5] = z[2];
                     }
                     Motion::Prismatic(_) => {
-                        jac[(r, j)] = z[0];
-                        jac[(r + 1, j)] = z[1];
-                        jac[(r + 2, j)] = z[2];
+                        col[0] = z[0];
+                        col[1] = z[1];
+                        col[2] = z[2];
                     }
                     Motion::Fixed => {}
                 }

@@ -67,6 +67,24 @@ impl Frame {
         }
     }
 
+    /// `self · Tx(a) · Rx(±π/2)` (`positive` for +π/2): [`Frame::trans_x_rot_x`] with
+    /// `cos α = 0`, `sin α = ±1`, without the products by them.
+    #[inline(always)]
+    pub fn trans_x_quarter(&self, a: f64, positive: bool) -> Frame {
+        let neg = |v: [f64; 3]| [-v[0], -v[1], -v[2]];
+        let (y, z) = if positive {
+            (self.z, neg(self.y))
+        } else {
+            (neg(self.z), self.y)
+        };
+        Frame {
+            x: self.x,
+            y,
+            z,
+            p: axpy(self.p, a, self.x),
+        }
+    }
+
     /// General composition `self · other`.
     #[inline(always)]
     pub fn compose(&self, o: &Frame) -> Frame {

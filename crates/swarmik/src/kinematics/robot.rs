@@ -90,6 +90,11 @@ impl FixedTransform {
     pub fn apply(&self, f: &Frame) -> Frame {
         match self {
             FixedTransform::Identity => *f,
+            // An exact quarter turn (the paper robots' twists) is a swap and a negation: the
+            // products with the exact 0 and ±1 change no value (only, at most, a zero's sign).
+            FixedTransform::TransXRotX { a, ca, sa } if *ca == 0.0 && sa.abs() == 1.0 => {
+                f.trans_x_quarter(*a, *sa > 0.0)
+            }
             FixedTransform::TransXRotX { a, ca, sa } => f.trans_x_rot_x(*a, *ca, *sa),
             FixedTransform::General(g) => f.compose(g),
         }
