@@ -5,7 +5,9 @@
 //! FK(ideal joints), the `mupso` preset with the variant's changes, `stop_on_goal`. Prints the
 //! number of successes (judged by `PoseObjective::report`), the median and worst final fitness
 //! (with the worst run's largest position error, robot unit, and orientation error, rad) and the
-//! median number of iterations. With `MUPSO_BUDGET_VERBOSE=1` set, the final joints of every
+//! median number of iterations, and the distribution of one run's solve time (10th, 50th and
+//! 90th percentile and the maximum over the 30 seeds, ms; each run is timed on its own thread,
+//! runs going in parallel). With `MUPSO_BUDGET_VERBOSE=1` set, the final joints of every
 //! failed run are printed too. The runs of a cell go in parallel (rayon); the figures
 //! do not depend on the thread count.
 //!
@@ -85,7 +87,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let verbose = std::env::var_os("MUPSO_BUDGET_VERBOSE").is_some();
     println!(
-        "{:<18} {:<16} {:>7} {:>10} {:>10} {:>11} {:>10} {:>10} {:>7}",
+        "{:<18} {:<16} {:>7} {:>10} {:>10} {:>11} {:>10} {:>10} {:>27} {:>7}",
         "robot",
         "variant",
         "success",
@@ -94,6 +96,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "(pos unit,",
         "rad)",
         "median it",
+        "solve ms p10/p50/p90/max",
         "wall s"
     );
     for name in &names {
@@ -112,7 +115,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for variant in &variants {
             let swarm = Swarm::new(config(variant)?.check()?);
             let t0 = Instant::now();
-            let runs: Vec<(bool, f64, usize, f64, f64, Vec<f64>)> = (0..SEEDS)
+            type RunRow = (bool, f64, usize, f64, f64, Vec<f64>, f64);
+            let runs: Vec<RunRow> = (0..SEEDS)
                 .into_par_iter()
                 .map(|i| {
                     let seed = swarmik::seed::derive(2020, i);
@@ -128,6 +132,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         ep,
                         er,
                         out.best,
+                        out.elapsed.as_secs_f64() * 1e3,
                     ))
                 })
                 .collect::<Result<_, swarmik::Error>>()?;
@@ -138,8 +143,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .max_by(|a, b| a.1.total_cmp(&b.1))
                 .map_or((0.0, 0.0, 0.0), |r| (r.1, r.3, r.4));
             let mut it: Vec<f64> = runs.iter().map(|r| r.2 as f64).collect();
+            let mut ms: Vec<f64> = runs.iter().map(|r| r.6).collect();
+            ms.sort_by(f64::total_cmp);
+            let pct = |p: f64| ms[((ms.len() - 1) as f64 * p).round() as usize];
+            let times = format!(
+                "{:.1}/{:.1}/{:.1}/{:.1}",
+                pct(0.1),
+                pct(0.5),
+                pct(0.9),
+                pct(1.0)
+            );
             println!(
-                "{:<18} {:<16} {:>4}/{SEEDS} {:>10.3e} {:>10.3e} {:>11.3e} {:>10.3e} {:>10.0} {:>7.1}",
+                "{:<18} {:<16} {:>4}/{SEEDS} {:>10.3e} {:>10.3e} {:>11.3e} {:>10.3e} {:>10.0} {:>27} {:>7.1}",
                 name,
                 variant,
                 hits,
@@ -148,6 +163,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 worst.1,
                 worst.2,
                 median(&mut it),
+                times,
                 t0.elapsed().as_secs_f64()
             );
             if verbose {
