@@ -228,6 +228,18 @@ pub struct RefineWorkspace {
     scale: Vec<f64>,
     a: Vec<f64>,
     m: Vec<f64>,
+    /// Solve the `rows×rows` dual system instead of the `dof×dof` normal equations (more joints
+    /// than residual rows, e.g. the dual arm: 12 rows, 17 joints).
+    dual: bool,
+    /// The dual system `J D⁻¹ Jᵀ + μ I` (row-major, `rows×rows`), its solution and `J δ`.
+    bm: Vec<f64>,
+    /// `J W Jᵀ` over the joints free at the linearisation point (`free0`), and over the
+    /// joints still free in the current active-set round.
+    b0: Vec<f64>,
+    b1: Vec<f64>,
+    free0: Vec<bool>,
+    y: Vec<f64>,
+    jd: Vec<f64>,
     g: Vec<f64>,
     diag: Vec<f64>,
     delta: Vec<f64>,
@@ -261,6 +273,13 @@ impl RefineWorkspace {
             scale: vec![0.0; rows],
             a: vec![0.0; dof * dof],
             m: vec![0.0; dof * dof],
+            dual: rows < dof,
+            bm: vec![0.0; rows * rows],
+            b0: vec![0.0; rows * rows],
+            b1: vec![0.0; rows * rows],
+            free0: vec![true; dof],
+            y: vec![0.0; rows],
+            jd: vec![0.0; rows],
             g: vec![0.0; dof],
             diag: vec![0.0; dof],
             delta: vec![0.0; dof],
@@ -450,6 +469,66 @@ fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
     }
 }
 
+/// Solves `M x = b` in place for the symmetric positive definite row-major `n×n` matrix `m`
+/// (only its lower triangle is read; it is overwritten by the factor); false if `m` is not
+/// numerically positive definite. Sizes 6 and 12 (one or two end-effectors) use fixed-size
+/// code the compiler unrolls.
+fn spd_solve(m: &mut [f64], n: usize, b: &mut [f64]) -> bool {
+    match n {
+        6 => spd_solve_fixed::<6>(m, b),
+        12 => spd_solve_fixed::<12>(m, b),
+        _ => {
+            if !cholesky_in_place(m, n) {
+                return false;
+            }
+            cholesky_solve(m, n, b);
+            true
+        }
+    }
+}
+
+/// [`spd_solve`] for `N×N` (left-looking Cholesky, then the two triangular solves).
+fn spd_solve_fixed<const N: usize>(m: &mut [f64], b: &mut [f64]) -> bool {
+    let (rows, _) = m.as_chunks_mut::<N>();
+    let (Some(a), Some(b)) = (rows.get_mut(..N), b.get_mut(..N)) else {
+        return false;
+    };
+    for j in 0..N {
+        let mut d = a[j][j];
+        for k in 0..j {
+            d -= a[j][k] * a[j][k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j][j] = d;
+        let inv = 1.0 / d;
+        for i in j + 1..N {
+            let mut v = a[i][j];
+            for k in 0..j {
+                v -= a[i][k] * a[j][k];
+            }
+            a[i][j] = v * inv;
+        }
+    }
+    for i in 0..N {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= a[i][k] * b[k];
+        }
+        b[i] = v / a[i][i];
+    }
+    for i in (0..N).rev() {
+        let mut v = b[i];
+        for k in i + 1..N {
+            v -= a[k][i] * b[k];
+        }
+        b[i] = v / a[i][i];
+    }
+    true
+}
+
 /// Normal equations `A = JᵀSJ`, `g = JᵀS e` (`A` row-major, symmetric).
 fn normal_equations(ws: &mut RefineWorkspace) {
     let rows = ws.rows;
@@ -482,6 +561,11 @@ fn normal_equations(ws: &mut RefineWorkspace) {
             }
         }
         ws.g[c] = gc;
+        if ws.dual {
+            // The dual solve needs only the diagonal (for the Marquardt scaling).
+            ws.a[c * n + c] = dot(col_c, col_c);
+            continue;
+        }
         for d in 0..=c {
             let col_d = &js[d * rows..(d + 1) * rows];
             let mut v = 0.0;
@@ -498,6 +582,9 @@ fn normal_equations(ws: &mut RefineWorkspace) {
 
 /// Solves the damped, active-set-reduced system for `ws.delta`; false if not solvable.
 fn damped_step(ws: &mut RefineWorkspace, q: &[f64], mu: f64) -> bool {
+    if ws.dual {
+        return damped_step_dual(ws, q, mu);
+    }
     let n = ws.dof;
     // Joints on a bound that the gradient pushes outwards start fixed (saves re-solves).
     for j in 0..n {
@@ -540,6 +627,163 @@ fn damped_step(ws: &mut RefineWorkspace, q: &[f64], mu: f64) -> bool {
         }
     }
     false
+}
+
+/// Adds (`sign` = 1) or removes (`sign` = −1) joint `j`'s term `J_j J_jᵀ / D_j` to or from
+/// the lower block triangle of the dual matrix `b` (all that the factorisation reads); the
+/// blocks of end-effectors that joint `j` does not move are untouched.
+fn dual_term(ws: &RefineWorkspace, b: &mut [f64], j: usize, sign: f64) {
+    let m = ws.rows;
+    let ne = m / 6;
+    let w = sign / ws.diag[j];
+    let col = &ws.js.as_slice()[j * m..(j + 1) * m];
+    for k1 in 0..ne {
+        if !ws.moves[j * ne + k1] {
+            continue;
+        }
+        for k2 in 0..=k1 {
+            if !ws.moves[j * ne + k2] {
+                continue;
+            }
+            let cb = &col[6 * k2..6 * k2 + 6];
+            for a in 0..6 {
+                let va = w * col[6 * k1 + a];
+                let row = &mut b[(6 * k1 + a) * m + 6 * k2..][..6];
+                for (x, c) in row.iter_mut().zip(cb) {
+                    *x += va * c;
+                }
+            }
+        }
+    }
+}
+
+/// Prepares the dual step at a new linearisation point: the joints that start fixed (on a
+/// bound, gradient pointing outwards) and `J W Jᵀ` over the others, kept while steps from
+/// this point are tried with different damping.
+fn dual_prepare(ws: &mut RefineWorkspace, q: &[f64]) {
+    let mut b0 = std::mem::take(&mut ws.b0);
+    b0.fill(0.0);
+    for j in 0..ws.dof {
+        let fixed =
+            (q[j] <= ws.lower[j] && ws.g[j] < 0.0) || (q[j] >= ws.upper[j] && ws.g[j] > 0.0);
+        ws.free0[j] = !fixed;
+        if !fixed {
+            dual_term(ws, &mut b0, j, 1.0);
+        }
+    }
+    ws.b0 = b0;
+}
+
+/// [`damped_step`] through the dual system: with `W = D⁻¹` restricted to the free joints,
+/// `(JᵀJ + μD) δ = Jᵀr` has the solution `δ = W Jᵀ y` with `(J W Jᵀ + μI) y = r` (the same
+/// step, from a `rows×rows` instead of a `dof×dof` factorisation). Needs [`dual_prepare`].
+fn damped_step_dual(ws: &mut RefineWorkspace, q: &[f64], mu: f64) -> bool {
+    let n = ws.dof;
+    let m = ws.rows;
+    let ne = m / 6;
+    ws.free.copy_from_slice(&ws.free0);
+    let mut b1 = std::mem::take(&mut ws.b1);
+    b1.copy_from_slice(&ws.b0);
+    let mut ok = false;
+    for _ in 0..=n {
+        ws.bm.copy_from_slice(&b1);
+        for i in 0..m {
+            ws.bm[i * m + i] += mu;
+        }
+        ws.y.copy_from_slice(ws.rs.as_slice());
+        if !spd_solve(&mut ws.bm, m, &mut ws.y) {
+            break;
+        }
+        let js = ws.js.as_slice();
+        let mut changed = false;
+        for j in 0..n {
+            if !ws.free[j] {
+                ws.delta[j] = 0.0;
+                continue;
+            }
+            let col = &js[j * m..(j + 1) * m];
+            let mut v = 0.0;
+            for k in 0..ne {
+                if ws.moves[j * ne + k] {
+                    v += dot(&col[6 * k..6 * k + 6], &ws.y[6 * k..6 * k + 6]);
+                }
+            }
+            let d = v / ws.diag[j];
+            ws.delta[j] = d;
+            if (q[j] <= ws.lower[j] && d < 0.0) || (q[j] >= ws.upper[j] && d > 0.0) {
+                ws.free[j] = false;
+                changed = true;
+            }
+        }
+        if !changed {
+            ok = ws.delta.iter().all(|v| v.is_finite());
+            break;
+        }
+        // Remove the newly fixed joints from the system and solve again.
+        for j in 0..n {
+            if ws.free0[j] && !ws.free[j] && ws.delta[j] != 0.0 {
+                dual_term(ws, &mut b1, j, -1.0);
+                ws.delta[j] = 0.0;
+            }
+        }
+    }
+    ws.b1 = b1;
+    ok
+}
+
+/// The decrease `δᵀg − ½ δᵀAδ` predicted by the linear model for the step `ws.delta`.
+fn predicted_decrease(ws: &mut RefineWorkspace) -> f64 {
+    let n = ws.dof;
+    if !ws.dual {
+        let mut pred = 0.0;
+        for j in 0..n {
+            let mut ad = 0.0;
+            for k in 0..n {
+                ad += ws.a[j * n + k] * ws.delta[k];
+            }
+            pred += ws.delta[j] * (ws.g[j] - 0.5 * ad);
+        }
+        return pred;
+    }
+    // With A = JᵀJ and g = Jᵀr: δᵀg − ½ δᵀAδ = (Jδ)·r − ½ |Jδ|².
+    let m = ws.rows;
+    let ne = m / 6;
+    let js = ws.js.as_slice();
+    ws.jd.fill(0.0);
+    for j in 0..n {
+        let d = ws.delta[j];
+        if d == 0.0 {
+            continue;
+        }
+        let col = &js[j * m..(j + 1) * m];
+        for k in 0..ne {
+            if ws.moves[j * ne + k] {
+                for (x, c) in ws.jd[6 * k..6 * k + 6]
+                    .iter_mut()
+                    .zip(&col[6 * k..6 * k + 6])
+                {
+                    *x += d * c;
+                }
+            }
+        }
+    }
+    dot(&ws.jd, ws.rs.as_slice()) - 0.5 * dot(&ws.jd, &ws.jd)
+}
+
+/// Everything the damped steps from `q` share: the normal equations (or, for the dual solve,
+/// the gradient and the diagonal), the Marquardt scaling (the running maximum of the diagonal,
+/// floored) and the dual system.
+fn linearise(ws: &mut RefineWorkspace, q: &[f64]) {
+    let n = ws.dof;
+    normal_equations(ws);
+    let amax = (0..n).map(|j| ws.a[j * n + j]).fold(0.0, f64::max);
+    let floor = (amax * 1e-12).max(f64::MIN_POSITIVE);
+    for j in 0..n {
+        ws.diag[j] = ws.diag[j].max(ws.a[j * n + j]).max(floor);
+    }
+    if ws.dual {
+        dual_prepare(ws, q);
+    }
 }
 
 /// Refines `q` in place towards `goal` by damped least squares (Levenberg–Marquardt), keeping
@@ -620,12 +864,7 @@ pub(crate) fn refine_checked(
             }
         }
         if need_normal {
-            normal_equations(ws);
-            let amax = (0..n).map(|j| ws.a[j * n + j]).fold(0.0, f64::max);
-            let floor = (amax * 1e-12).max(f64::MIN_POSITIVE);
-            for j in 0..n {
-                ws.diag[j] = ws.diag[j].max(ws.a[j * n + j]).max(floor);
-            }
+            linearise(ws, q);
             need_normal = false;
         }
         iterations += 1;
@@ -652,14 +891,7 @@ pub(crate) fn refine_checked(
                 break;
             }
             // Predicted decrease of the linear model for the projected step.
-            let mut pred = 0.0;
-            for j in 0..n {
-                let mut ad = 0.0;
-                for k in 0..n {
-                    ad += ws.a[j * n + k] * ws.delta[k];
-                }
-                pred += ws.delta[j] * (ws.g[j] - 0.5 * ad);
-            }
+            let pred = predicted_decrease(ws);
             let trial = evaluate(
                 robot,
                 goal,
@@ -1084,6 +1316,101 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn fixed_size_solves_match_the_generic_cholesky() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for n in [6, 12] {
+            let b = DMatrix::<f64>::from_fn(n, n, |_, _| rng.random::<f64>() - 0.5);
+            let a = &b * b.transpose() + DMatrix::<f64>::identity(n, n) * 0.01;
+            let mut m1: Vec<f64> = (0..n * n).map(|k| a[(k / n, k % n)]).collect();
+            let mut m2 = m1.clone();
+            let rhs: Vec<f64> = (0..n).map(|i| i as f64 - 3.0).collect();
+            let (mut x1, mut x2) = (rhs.clone(), rhs.clone());
+            assert!(spd_solve(&mut m1, n, &mut x1));
+            assert!(cholesky_in_place(&mut m2, n));
+            cholesky_solve(&m2, n, &mut x2);
+            for i in 0..n {
+                assert!(
+                    (x1[i] - x2[i]).abs() < 1e-9 * (1.0 + x2[i].abs()),
+                    "n {n}: {x1:?} vs {x2:?}"
+                );
+            }
+        }
+        let mut not_pd = vec![0.0; 36];
+        let mut x = vec![1.0; 6];
+        assert!(!spd_solve(&mut not_pd, 6, &mut x));
+    }
+
+    /// The dual (`rows×rows`) step equals the primal (`dof×dof`) one, active set included.
+    #[test]
+    fn dual_step_equals_primal_step_on_the_dual_arm() -> Result<()> {
+        let robot = crate::robots::builtin("dual_arm17")?;
+        let cfg = RefineConfig::default().check()?;
+        let tol = Tol {
+            pos: cfg.position_tolerance(&robot),
+            ori: 1e-6,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let (lo, hi) = (robot.lower(), robot.upper());
+        let mut compared = 0;
+        for trial in 0..40i32 {
+            let mut qt = vec![0.0; robot.dof()];
+            random_joints(&lo, &hi, &mut rng, &mut qt);
+            let goal = Goal::from_fk(&robot, &qt)?;
+            let mut q = vec![0.0; robot.dof()];
+            random_joints(&lo, &hi, &mut rng, &mut q);
+            // Put a few joints on their bounds so that the active set has work to do.
+            for j in 0..robot.dof() {
+                if (j + trial as usize) % 4 == 0 {
+                    q[j] = if rng.random::<bool>() { lo[j] } else { hi[j] };
+                }
+            }
+            let mut steps = Vec::new();
+            for dual in [false, true] {
+                let mut ws = RefineWorkspace::new(&robot);
+                assert!(ws.dual, "the dual arm has fewer rows than joints");
+                ws.dual = dual;
+                fill_scale(&goal, tol, cfg.orientation_weight(&robot), &mut ws.scale);
+                evaluate(
+                    &robot,
+                    &goal,
+                    &q,
+                    &mut ws.fk,
+                    &mut ws.poses,
+                    &mut ws.jac,
+                    &mut ws.err,
+                    &ws.scale,
+                );
+                ws.diag.fill(0.0);
+                linearise(&mut ws, &q);
+                let mu = 10f64.powi(trial % 5 - 3);
+                let ok = damped_step(&mut ws, &q, mu);
+                steps.push((ok, ws.delta.clone(), predicted_decrease(&mut ws)));
+            }
+            let ((ok_p, dp, pp), (ok_d, dd, pd)) = (&steps[0], &steps[1]);
+            assert_eq!(ok_p, ok_d);
+            if !ok_p {
+                continue;
+            }
+            compared += 1;
+            let scale = dp.iter().fold(1e-12f64, |m, v| m.max(v.abs()));
+            for j in 0..robot.dof() {
+                assert!(
+                    (dp[j] - dd[j]).abs() <= 1e-7 * scale,
+                    "trial {trial} joint {j}: primal {} dual {}",
+                    dp[j],
+                    dd[j]
+                );
+            }
+            assert!(
+                (pp - pd).abs() <= 1e-6 * pp.abs().max(1e-12),
+                "{pp} vs {pd}"
+            );
+        }
+        assert!(compared >= 30, "only {compared} steps compared");
+        Ok(())
     }
 
     #[test]
