@@ -83,6 +83,15 @@ pub struct RefineConfig {
     /// Extra iterations after the tolerances are met, each kept only if it lowers the cost,
     /// to push the error towards machine precision.
     pub polish_steps: usize,
+    /// Redundant robots (more joints than residual rows) only: weight κ of the joint-limit
+    /// term of the step's joint weights. A joint that the gradient drives towards its nearer
+    /// limit has its weight multiplied by `1 + κ·|∂H/∂q|` with Chan and Dubey's
+    /// `H = Σ (u−l)² / (4 (u−q)(q−l))`, so the redundancy is spent on keeping joints off their
+    /// limits; 0 disables this.
+    pub limit_weight: f64,
+    /// Redundant robots only: a step that leaves the joint box is first shortened towards the
+    /// box, to no less than this fraction of it, then projected; 1 = plain projection.
+    pub min_step_fraction: f64,
 }
 
 impl Default for RefineConfig {
@@ -98,6 +107,8 @@ impl Default for RefineConfig {
             stall_iterations: 5,
             stall_ratio: 0.5,
             polish_steps: 2,
+            limit_weight: 0.1,
+            min_step_fraction: 0.6,
         }
     }
 }
@@ -135,6 +146,14 @@ impl RefineConfig {
             return bad(format!(
                 "need min_damping ≤ initial_damping < max_damping, got {dmin}, {d0}, {dmax}"
             ));
+        }
+        let kw = self.limit_weight;
+        if !(kw.is_finite() && kw >= 0.0) {
+            return bad(format!("limit_weight must be finite and ≥ 0, got {kw}"));
+        }
+        let sf = self.min_step_fraction;
+        if !(sf > 0.0 && sf <= 1.0) {
+            return bad(format!("min_step_fraction must lie in (0, 1], got {sf}"));
         }
         let sr = self.stall_ratio;
         if !(sr > 0.0 && sr < 1.0) {
@@ -238,6 +257,8 @@ pub struct RefineWorkspace {
     b0: Vec<f64>,
     b1: Vec<f64>,
     free0: Vec<bool>,
+    /// The dual step's joint weights `D_j` times the joint-limit factor.
+    dw: Vec<f64>,
     y: Vec<f64>,
     jd: Vec<f64>,
     g: Vec<f64>,
@@ -278,6 +299,7 @@ impl RefineWorkspace {
             b0: vec![0.0; rows * rows],
             b1: vec![0.0; rows * rows],
             free0: vec![true; dof],
+            dw: vec![1.0; dof],
             y: vec![0.0; rows],
             jd: vec![0.0; rows],
             g: vec![0.0; dof],
@@ -635,7 +657,7 @@ fn damped_step(ws: &mut RefineWorkspace, q: &[f64], mu: f64) -> bool {
 fn dual_term(ws: &RefineWorkspace, b: &mut [f64], j: usize, sign: f64) {
     let m = ws.rows;
     let ne = m / 6;
-    let w = sign / ws.diag[j];
+    let w = sign / ws.dw[j];
     let col = &ws.js.as_slice()[j * m..(j + 1) * m];
     for k1 in 0..ne {
         if !ws.moves[j * ne + k1] {
@@ -708,7 +730,7 @@ fn damped_step_dual(ws: &mut RefineWorkspace, q: &[f64], mu: f64) -> bool {
                     v += dot(&col[6 * k..6 * k + 6], &ws.y[6 * k..6 * k + 6]);
                 }
             }
-            let d = v / ws.diag[j];
+            let d = v / ws.dw[j];
             ws.delta[j] = d;
             if (q[j] <= ws.lower[j] && d < 0.0) || (q[j] >= ws.upper[j] && d > 0.0) {
                 ws.free[j] = false;
@@ -773,7 +795,7 @@ fn predicted_decrease(ws: &mut RefineWorkspace) -> f64 {
 /// Everything the damped steps from `q` share: the normal equations (or, for the dual solve,
 /// the gradient and the diagonal), the Marquardt scaling (the running maximum of the diagonal,
 /// floored) and the dual system.
-fn linearise(ws: &mut RefineWorkspace, q: &[f64]) {
+fn linearise(ws: &mut RefineWorkspace, q: &[f64], kappa: f64) {
     let n = ws.dof;
     normal_equations(ws);
     let amax = (0..n).map(|j| ws.a[j * n + j]).fold(0.0, f64::max);
@@ -782,6 +804,20 @@ fn linearise(ws: &mut RefineWorkspace, q: &[f64]) {
         ws.diag[j] = ws.diag[j].max(ws.a[j * n + j]).max(floor);
     }
     if ws.dual {
+        for j in 0..n {
+            let (l, u) = (ws.lower[j], ws.upper[j]);
+            let mid = 0.5 * (l + u);
+            let toward = (ws.g[j] > 0.0 && q[j] > mid) || (ws.g[j] < 0.0 && q[j] < mid);
+            let f = if toward && kappa > 0.0 {
+                let r = u - l;
+                let (a, b) = ((u - q[j]).max(1e-9 * r), (q[j] - l).max(1e-9 * r));
+                let h = r * r * (2.0 * q[j] - u - l).abs() / (4.0 * a * a * b * b);
+                (1.0 + kappa * h).min(1e8)
+            } else {
+                1.0
+            };
+            ws.dw[j] = ws.diag[j] * f;
+        }
         dual_prepare(ws, q);
     }
 }
@@ -864,7 +900,7 @@ pub(crate) fn refine_checked(
             }
         }
         if need_normal {
-            linearise(ws, q);
+            linearise(ws, q, c.limit_weight);
             need_normal = false;
         }
         iterations += 1;
@@ -874,6 +910,24 @@ pub(crate) fn refine_checked(
         let mut accepted = false;
         if ok {
             let mut moved = false;
+            let trunc = c.min_step_fraction;
+            if ws.dual && trunc < 1.0 {
+                // Shorten a step that leaves the box (to no less than `trunc` of it) before
+                // projecting it, so that fewer joints are driven onto their limits at once.
+                let mut alpha: f64 = 1.0;
+                for j in 0..n {
+                    let t = q[j] + ws.delta[j];
+                    if t > ws.upper[j] && ws.delta[j] > 0.0 {
+                        alpha = alpha.min((ws.upper[j] - q[j]) / ws.delta[j]);
+                    } else if t < ws.lower[j] && ws.delta[j] < 0.0 {
+                        alpha = alpha.min((ws.lower[j] - q[j]) / ws.delta[j]);
+                    }
+                }
+                let alpha = alpha.max(trunc);
+                for j in 0..n {
+                    ws.delta[j] *= alpha;
+                }
+            }
             for j in 0..n {
                 let t = (q[j] + ws.delta[j]).clamp(ws.lower[j], ws.upper[j]);
                 ws.q_trial[j] = t;
@@ -1256,6 +1310,18 @@ mod tests {
                 stall_ratio: 1.0,
                 ..Default::default()
             },
+            RefineConfig {
+                limit_weight: -1.0,
+                ..Default::default()
+            },
+            RefineConfig {
+                min_step_fraction: 0.0,
+                ..Default::default()
+            },
+            RefineConfig {
+                min_step_fraction: 1.5,
+                ..Default::default()
+            },
         ];
         for c in bad {
             assert!(
@@ -1384,7 +1450,7 @@ mod tests {
                     &ws.scale,
                 );
                 ws.diag.fill(0.0);
-                linearise(&mut ws, &q);
+                linearise(&mut ws, &q, 0.0);
                 let mu = 10f64.powi(trial % 5 - 3);
                 let ok = damped_step(&mut ws, &q, mu);
                 steps.push((ok, ws.delta.clone(), predicted_decrease(&mut ws)));
