@@ -66,8 +66,10 @@ pub struct RefineConfig {
     pub position_tolerance: Option<f64>,
     /// Orientation tolerance per end-effector (rad).
     pub orientation_tolerance: f64,
-    /// Weight λ of the orientation rows (robot length unit per rad); `None` = position
-    /// tolerance / orientation tolerance, so both tolerances weigh the same.
+    /// Weight λ of the orientation rows (robot length unit per rad); `None` = a quarter of the
+    /// robot's [`Robot::reach`], a lever arm of the robot's size, so that rotation and
+    /// translation errors weigh alike while the search is far from a solution (or, for a robot
+    /// without lengths, position tolerance / orientation tolerance).
     pub orientation_weight: Option<f64>,
     /// Initial damping μ₀ (dimensionless: relative to the Marquardt scaling `D`).
     pub initial_damping: f64,
@@ -183,9 +185,14 @@ impl ValidRefineConfig {
 
     /// The orientation weight λ in `robot`'s length unit per rad.
     pub fn orientation_weight(&self, robot: &Robot) -> f64 {
-        self.0
-            .orientation_weight
-            .unwrap_or_else(|| self.position_tolerance(robot) / self.0.orientation_tolerance)
+        self.0.orientation_weight.unwrap_or_else(|| {
+            let r = robot.reach();
+            if r.is_finite() && r > 0.0 {
+                0.25 * r
+            } else {
+                self.position_tolerance(robot) / self.0.orientation_tolerance
+            }
+        })
     }
 }
 
@@ -512,7 +519,12 @@ fn spd_solve(m: &mut [f64], n: usize, b: &mut [f64]) -> bool {
 /// [`spd_solve`] for `N×N` (left-looking Cholesky, then the two triangular solves).
 fn spd_solve_fixed<const N: usize>(m: &mut [f64], b: &mut [f64]) -> bool {
     let (rows, _) = m.as_chunks_mut::<N>();
-    let (Some(a), Some(b)) = (rows.get_mut(..N), b.get_mut(..N)) else {
+    let (Some(a), Some(b)) = (
+        rows.get_mut(..N)
+            .and_then(|r| <&mut [[f64; N]; N]>::try_from(r).ok()),
+        b.get_mut(..N)
+            .and_then(|r| <&mut [f64; N]>::try_from(r).ok()),
+    ) else {
         return false;
     };
     for j in 0..N {
@@ -667,12 +679,22 @@ fn dual_term(ws: &RefineWorkspace, b: &mut [f64], j: usize, sign: f64) {
             if !ws.moves[j * ne + k2] {
                 continue;
             }
-            let cb = &col[6 * k2..6 * k2 + 6];
-            for a in 0..6 {
-                let va = w * col[6 * k1 + a];
-                let row = &mut b[(6 * k1 + a) * m + 6 * k2..][..6];
-                for (x, c) in row.iter_mut().zip(cb) {
-                    *x += va * c;
+            let (Ok(ca), Ok(cb)) = (
+                <&[f64; 6]>::try_from(&col[6 * k1..6 * k1 + 6]),
+                <&[f64; 6]>::try_from(&col[6 * k2..6 * k2 + 6]),
+            ) else {
+                continue;
+            };
+            for (a, &va) in ca.iter().enumerate() {
+                let va = w * va;
+                let start = (6 * k1 + a) * m + 6 * k2;
+                if let Some(row) = b
+                    .get_mut(start..start + 6)
+                    .and_then(|r| <&mut [f64; 6]>::try_from(r).ok())
+                {
+                    for l in 0..6 {
+                        row[l] += va * cb[l];
+                    }
                 }
             }
         }
@@ -1484,7 +1506,14 @@ mod tests {
         let r = crate::robots::builtin("articulated3")?;
         let cfg = RefineConfig::default().check()?;
         assert!((cfg.position_tolerance(&r) - 1e-3).abs() < 1e-15);
-        assert!((cfg.orientation_weight(&r) - 1e3).abs() < 1e-9);
+        // The default orientation weight: a quarter of the reach (570 mm).
+        assert!((cfg.orientation_weight(&r) - 142.5).abs() < 1e-9);
+        let fixed = RefineConfig {
+            orientation_weight: Some(7.0),
+            ..Default::default()
+        }
+        .check()?;
+        assert_eq!(fixed.orientation_weight(&r), 7.0);
         Ok(())
     }
 }
