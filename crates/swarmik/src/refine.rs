@@ -504,8 +504,8 @@ fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
 /// code the compiler unrolls.
 fn spd_solve(m: &mut [f64], n: usize, b: &mut [f64]) -> bool {
     match n {
-        6 => spd_solve_fixed::<6>(m, b),
-        12 => spd_solve_fixed::<12>(m, b),
+        6 => spd_solve_fixed::<6, 36>(m, b),
+        12 => spd_solve_fixed::<12, 144>(m, b),
         _ => {
             if !cholesky_in_place(m, n) {
                 return false;
@@ -516,49 +516,52 @@ fn spd_solve(m: &mut [f64], n: usize, b: &mut [f64]) -> bool {
     }
 }
 
-/// [`spd_solve`] for `N×N` (left-looking Cholesky, then the two triangular solves).
-fn spd_solve_fixed<const N: usize>(m: &mut [f64], b: &mut [f64]) -> bool {
-    let (rows, _) = m.as_chunks_mut::<N>();
+/// [`spd_solve`] for `N×N` (`NN = N·N`; left-looking Cholesky, then the two triangular
+/// solves).
+fn spd_solve_fixed<const N: usize, const NN: usize>(m: &mut [f64], b: &mut [f64]) -> bool {
     let (Some(a), Some(b)) = (
-        rows.get_mut(..N)
-            .and_then(|r| <&mut [[f64; N]; N]>::try_from(r).ok()),
+        m.get_mut(..NN)
+            .and_then(|r| <&mut [f64; NN]>::try_from(r).ok()),
         b.get_mut(..N)
             .and_then(|r| <&mut [f64; N]>::try_from(r).ok()),
     ) else {
         return false;
     };
+    if N * N != NN {
+        return false;
+    }
     for j in 0..N {
-        let mut d = a[j][j];
+        let mut d = a[j * N + j];
         for k in 0..j {
-            d -= a[j][k] * a[j][k];
+            d -= a[j * N + k] * a[j * N + k];
         }
         if !(d > 0.0 && d.is_finite()) {
             return false;
         }
         let d = d.sqrt();
-        a[j][j] = d;
+        a[j * N + j] = d;
         let inv = 1.0 / d;
         for i in j + 1..N {
-            let mut v = a[i][j];
+            let mut v = a[i * N + j];
             for k in 0..j {
-                v -= a[i][k] * a[j][k];
+                v -= a[i * N + k] * a[j * N + k];
             }
-            a[i][j] = v * inv;
+            a[i * N + j] = v * inv;
         }
     }
     for i in 0..N {
         let mut v = b[i];
         for k in 0..i {
-            v -= a[i][k] * b[k];
+            v -= a[i * N + k] * b[k];
         }
-        b[i] = v / a[i][i];
+        b[i] = v / a[i * N + i];
     }
     for i in (0..N).rev() {
         let mut v = b[i];
         for k in i + 1..N {
-            v -= a[k][i] * b[k];
+            v -= a[k * N + i] * b[k];
         }
-        b[i] = v / a[i][i];
+        b[i] = v / a[i * N + i];
     }
     true
 }
