@@ -11,8 +11,12 @@
 //! (JᵀSJ + μ·D) δ = JᵀS e          J: geometric Jacobian, S = diag(s²), D = Marquardt scaling
 //! ```
 //!
-//! by an in-place Cholesky factorisation, projects `q + δ` onto the joint box, and adapts `μ`
-//! with Nielsen's gain-ratio rule. Joints sitting on a limit whose step points outwards are
+//! by an in-place Cholesky factorisation (for robots with more joints than residual rows, such
+//! as the dual arm, through the equivalent `rows×rows` system `(J W Jᵀ + μI) y = r`,
+//! `δ = W Jᵀ y`, `W = D⁻¹`), projects `q + δ` onto the joint box, and adapts `μ`
+//! with Nielsen's gain-ratio rule. On such redundant robots the joint weights also grow for
+//! joints driven towards a nearby limit, and steps leaving the box are shortened before the
+//! projection. Joints sitting on a limit whose step points outwards are
 //! removed from the system (active set) so that the other joints still move. Nothing is
 //! allocated per iteration: everything lives in a [`RefineWorkspace`].
 //!
@@ -819,7 +823,8 @@ fn predicted_decrease(ws: &mut RefineWorkspace) -> f64 {
 
 /// Everything the damped steps from `q` share: the normal equations (or, for the dual solve,
 /// the gradient and the diagonal), the Marquardt scaling (the running maximum of the diagonal,
-/// floored) and the dual system.
+/// floored) and, for the dual solve, the joint weights (the scaling times the joint-limit
+/// factor of weight `kappa`, see [`RefineConfig::limit_weight`]) and the dual system.
 fn linearise(ws: &mut RefineWorkspace, q: &[f64], kappa: f64) {
     let n = ws.dof;
     normal_equations(ws);
@@ -833,8 +838,8 @@ fn linearise(ws: &mut RefineWorkspace, q: &[f64], kappa: f64) {
             let (l, u) = (ws.lower[j], ws.upper[j]);
             let mid = 0.5 * (l + u);
             let toward = (ws.g[j] > 0.0 && q[j] > mid) || (ws.g[j] < 0.0 && q[j] < mid);
-            let f = if toward && kappa > 0.0 {
-                let r = u - l;
+            let r = u - l;
+            let f = if toward && kappa > 0.0 && r > 0.0 && r.is_finite() {
                 let (a, b) = ((u - q[j]).max(1e-9 * r), (q[j] - l).max(1e-9 * r));
                 let h = r * r * (2.0 * q[j] - u - l).abs() / (4.0 * a * a * b * b);
                 (1.0 + kappa * h).min(1e8)
