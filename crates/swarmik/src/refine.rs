@@ -1160,6 +1160,10 @@ pub(crate) fn random_joints(lower: &[f64], upper: &[f64], rng: &mut ChaCha8Rng, 
     }
 }
 
+/// A partial restart of [`solve_lm`] keeps the joints of the end-effectors within this many
+/// times their tolerances (1 mm and 1e-3 rad at the default 1 µm and 1e-6 rad).
+const PARTIAL_RESTART_SLACK: f64 = 1000.0;
+
 /// Levenberg–Marquardt with seeded random restarts: the first attempt starts at `q0` (clamped
 /// into the limits) or, without one, at the middle of the limits; the next ones at uniform
 /// random joint vectors from `ChaCha8Rng::seed_from_u64(seed)`. Stops at the first converged
@@ -1199,9 +1203,14 @@ pub fn solve_lm_with(
     let mut attempts = 0;
     let mut iterations = 0;
     let mut stop = LmStop::AttemptsExhausted;
-    // Partial restart (several end-effectors, some met): re-draw only the joints that move no
-    // met end-effector, at most twice in a row before a full restart.
+    // Partial restart (several end-effectors, some but not all met or nearly met): re-draw
+    // only the joints that move no such end-effector, at most twice in a row before a full
+    // restart.
     let mut keep = vec![false; robot.dof()];
+    let (pos_tol, ori_tol) = (
+        cfg.position_tolerance(robot),
+        cfg.config().orientation_tolerance,
+    );
     let mut partial_streak = 0;
     let mut last_met: Vec<bool> = Vec::new();
     while attempts < budget.max_attempts {
@@ -1213,7 +1222,8 @@ pub fn solve_lm_with(
         }
         if attempts > 0 {
             keep.fill(false);
-            let partial = partial_streak < 2 && last_met.iter().any(|&m| m);
+            let partial =
+                partial_streak < 2 && last_met.iter().any(|&m| m) && !last_met.iter().all(|&m| m);
             if partial {
                 for (e, _) in robot
                     .end_effectors()
@@ -1239,7 +1249,14 @@ pub fn solve_lm_with(
         attempts += 1;
         let out = refine_checked(robot, goal, &mut q, cfg, ws, deadline)?;
         iterations += out.iterations;
-        last_met.clone_from(&out.target_met);
+        // For the partial restart, an end-effector within `PARTIAL_RESTART_SLACK` times its
+        // tolerances counts as met: the run stalled with it nearly there.
+        last_met.clear();
+        last_met.extend((0..out.target_met.len()).map(|k| {
+            out.target_met[k]
+                || (out.position_error[k] < PARTIAL_RESTART_SLACK * pos_tol
+                    && out.orientation_error[k] < PARTIAL_RESTART_SLACK * ori_tol)
+        }));
         let better = best.as_ref().is_none_or(|(_, b)| {
             (out.converged && !b.converged) || (out.converged == b.converged && out.cost < b.cost)
         });
