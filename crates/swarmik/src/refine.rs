@@ -11,8 +11,12 @@
 //! (JᵀSJ + μ·D) δ = JᵀS e          J: geometric Jacobian, S = diag(s²), D = Marquardt scaling
 //! ```
 //!
-//! by an in-place Cholesky factorisation, projects `q + δ` onto the joint box, and adapts `μ`
-//! with Nielsen's gain-ratio rule. Joints sitting on a limit whose step points outwards are
+//! by an in-place Cholesky factorisation (for robots with more joints than residual rows, such
+//! as the dual arm, through the equivalent `rows×rows` system `(J W Jᵀ + μI) y = r`,
+//! `δ = W Jᵀ y`, `W = D⁻¹`), projects `q + δ` onto the joint box, and adapts `μ`
+//! with Nielsen's gain-ratio rule. On such redundant robots the joint weights also grow for
+//! joints driven towards a nearby limit, and steps leaving the box are shortened before the
+//! projection. Joints sitting on a limit whose step points outwards are
 //! removed from the system (active set) so that the other joints still move. Nothing is
 //! allocated per iteration: everything lives in a [`RefineWorkspace`].
 //!
@@ -66,8 +70,10 @@ pub struct RefineConfig {
     pub position_tolerance: Option<f64>,
     /// Orientation tolerance per end-effector (rad).
     pub orientation_tolerance: f64,
-    /// Weight λ of the orientation rows (robot length unit per rad); `None` = position
-    /// tolerance / orientation tolerance, so both tolerances weigh the same.
+    /// Weight λ of the orientation rows (robot length unit per rad); `None` = a quarter of the
+    /// robot's [`Robot::reach`], a lever arm of the robot's size, so that rotation and
+    /// translation errors weigh alike while the search is far from a solution (or, for a robot
+    /// without lengths, position tolerance / orientation tolerance).
     pub orientation_weight: Option<f64>,
     /// Initial damping μ₀ (dimensionless: relative to the Marquardt scaling `D`).
     pub initial_damping: f64,
@@ -83,6 +89,15 @@ pub struct RefineConfig {
     /// Extra iterations after the tolerances are met, each kept only if it lowers the cost,
     /// to push the error towards machine precision.
     pub polish_steps: usize,
+    /// Redundant robots (more joints than residual rows) only: weight κ of the joint-limit
+    /// term of the step's joint weights. A joint that the gradient drives towards its nearer
+    /// limit has its weight multiplied by `1 + κ·|∂H/∂q|` with Chan and Dubey's
+    /// `H = Σ (u−l)² / (4 (u−q)(q−l))`, so the redundancy is spent on keeping joints off their
+    /// limits; 0 disables this.
+    pub limit_weight: f64,
+    /// Redundant robots only: a step that leaves the joint box is first shortened towards the
+    /// box, to no less than this fraction of it, then projected; 1 = plain projection.
+    pub min_step_fraction: f64,
 }
 
 impl Default for RefineConfig {
@@ -98,6 +113,8 @@ impl Default for RefineConfig {
             stall_iterations: 5,
             stall_ratio: 0.5,
             polish_steps: 2,
+            limit_weight: 0.1,
+            min_step_fraction: 0.6,
         }
     }
 }
@@ -136,6 +153,14 @@ impl RefineConfig {
                 "need min_damping ≤ initial_damping < max_damping, got {dmin}, {d0}, {dmax}"
             ));
         }
+        let kw = self.limit_weight;
+        if !(kw.is_finite() && kw >= 0.0) {
+            return bad(format!("limit_weight must be finite and ≥ 0, got {kw}"));
+        }
+        let sf = self.min_step_fraction;
+        if !(sf > 0.0 && sf <= 1.0) {
+            return bad(format!("min_step_fraction must lie in (0, 1], got {sf}"));
+        }
         let sr = self.stall_ratio;
         if !(sr > 0.0 && sr < 1.0) {
             return bad(format!("stall_ratio must lie in (0, 1), got {sr}"));
@@ -164,9 +189,14 @@ impl ValidRefineConfig {
 
     /// The orientation weight λ in `robot`'s length unit per rad.
     pub fn orientation_weight(&self, robot: &Robot) -> f64 {
-        self.0
-            .orientation_weight
-            .unwrap_or_else(|| self.position_tolerance(robot) / self.0.orientation_tolerance)
+        self.0.orientation_weight.unwrap_or_else(|| {
+            let r = robot.reach();
+            if r.is_finite() && r > 0.0 {
+                0.25 * r
+            } else {
+                self.position_tolerance(robot) / self.0.orientation_tolerance
+            }
+        })
     }
 }
 
@@ -228,6 +258,20 @@ pub struct RefineWorkspace {
     scale: Vec<f64>,
     a: Vec<f64>,
     m: Vec<f64>,
+    /// Solve the `rows×rows` dual system instead of the `dof×dof` normal equations (more joints
+    /// than residual rows, e.g. the dual arm: 12 rows, 17 joints).
+    dual: bool,
+    /// The dual system `J D⁻¹ Jᵀ + μ I` (row-major, `rows×rows`), its solution and `J δ`.
+    bm: Vec<f64>,
+    /// `J W Jᵀ` over the joints free at the linearisation point (`free0`), and over the
+    /// joints still free in the current active-set round.
+    b0: Vec<f64>,
+    b1: Vec<f64>,
+    free0: Vec<bool>,
+    /// The dual step's joint weights `D_j` times the joint-limit factor.
+    dw: Vec<f64>,
+    y: Vec<f64>,
+    jd: Vec<f64>,
     g: Vec<f64>,
     diag: Vec<f64>,
     delta: Vec<f64>,
@@ -261,6 +305,14 @@ impl RefineWorkspace {
             scale: vec![0.0; rows],
             a: vec![0.0; dof * dof],
             m: vec![0.0; dof * dof],
+            dual: rows < dof,
+            bm: vec![0.0; rows * rows],
+            b0: vec![0.0; rows * rows],
+            b1: vec![0.0; rows * rows],
+            free0: vec![true; dof],
+            dw: vec![1.0; dof],
+            y: vec![0.0; rows],
+            jd: vec![0.0; rows],
             g: vec![0.0; dof],
             diag: vec![0.0; dof],
             delta: vec![0.0; dof],
@@ -450,6 +502,74 @@ fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
     }
 }
 
+/// Solves `M x = b` in place for the symmetric positive definite row-major `n×n` matrix `m`
+/// (only its lower triangle is read; it is overwritten by the factor); false if `m` is not
+/// numerically positive definite. Sizes 6 and 12 (one or two end-effectors) use fixed-size
+/// code the compiler unrolls.
+fn spd_solve(m: &mut [f64], n: usize, b: &mut [f64]) -> bool {
+    match n {
+        6 => spd_solve_fixed::<6, 36>(m, b),
+        12 => spd_solve_fixed::<12, 144>(m, b),
+        _ => {
+            if !cholesky_in_place(m, n) {
+                return false;
+            }
+            cholesky_solve(m, n, b);
+            true
+        }
+    }
+}
+
+/// [`spd_solve`] for `N×N` (`NN = N·N`; left-looking Cholesky, then the two triangular
+/// solves).
+fn spd_solve_fixed<const N: usize, const NN: usize>(m: &mut [f64], b: &mut [f64]) -> bool {
+    let (Some(a), Some(b)) = (
+        m.get_mut(..NN)
+            .and_then(|r| <&mut [f64; NN]>::try_from(r).ok()),
+        b.get_mut(..N)
+            .and_then(|r| <&mut [f64; N]>::try_from(r).ok()),
+    ) else {
+        return false;
+    };
+    if N * N != NN {
+        return false;
+    }
+    for j in 0..N {
+        let mut d = a[j * N + j];
+        for k in 0..j {
+            d -= a[j * N + k] * a[j * N + k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * N + j] = d;
+        let inv = 1.0 / d;
+        for i in j + 1..N {
+            let mut v = a[i * N + j];
+            for k in 0..j {
+                v -= a[i * N + k] * a[j * N + k];
+            }
+            a[i * N + j] = v * inv;
+        }
+    }
+    for i in 0..N {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= a[i * N + k] * b[k];
+        }
+        b[i] = v / a[i * N + i];
+    }
+    for i in (0..N).rev() {
+        let mut v = b[i];
+        for k in i + 1..N {
+            v -= a[k * N + i] * b[k];
+        }
+        b[i] = v / a[i * N + i];
+    }
+    true
+}
+
 /// Normal equations `A = JᵀSJ`, `g = JᵀS e` (`A` row-major, symmetric).
 fn normal_equations(ws: &mut RefineWorkspace) {
     let rows = ws.rows;
@@ -482,6 +602,11 @@ fn normal_equations(ws: &mut RefineWorkspace) {
             }
         }
         ws.g[c] = gc;
+        if ws.dual {
+            // The dual solve needs only the diagonal (for the Marquardt scaling).
+            ws.a[c * n + c] = dot(col_c, col_c);
+            continue;
+        }
         for d in 0..=c {
             let col_d = &js[d * rows..(d + 1) * rows];
             let mut v = 0.0;
@@ -498,6 +623,9 @@ fn normal_equations(ws: &mut RefineWorkspace) {
 
 /// Solves the damped, active-set-reduced system for `ws.delta`; false if not solvable.
 fn damped_step(ws: &mut RefineWorkspace, q: &[f64], mu: f64) -> bool {
+    if ws.dual {
+        return damped_step_dual(ws, q, mu);
+    }
     let n = ws.dof;
     // Joints on a bound that the gradient pushes outwards start fixed (saves re-solves).
     for j in 0..n {
@@ -540,6 +668,188 @@ fn damped_step(ws: &mut RefineWorkspace, q: &[f64], mu: f64) -> bool {
         }
     }
     false
+}
+
+/// Adds (`sign` = 1) or removes (`sign` = −1) joint `j`'s term `J_j J_jᵀ / D_j` to or from
+/// the lower block triangle of the dual matrix `b` (all that the factorisation reads); the
+/// blocks of end-effectors that joint `j` does not move are untouched.
+fn dual_term(ws: &RefineWorkspace, b: &mut [f64], j: usize, sign: f64) {
+    let m = ws.rows;
+    let ne = m / 6;
+    let w = sign / ws.dw[j];
+    let col = &ws.js.as_slice()[j * m..(j + 1) * m];
+    for k1 in 0..ne {
+        if !ws.moves[j * ne + k1] {
+            continue;
+        }
+        for k2 in 0..=k1 {
+            if !ws.moves[j * ne + k2] {
+                continue;
+            }
+            let (Ok(ca), Ok(cb)) = (
+                <&[f64; 6]>::try_from(&col[6 * k1..6 * k1 + 6]),
+                <&[f64; 6]>::try_from(&col[6 * k2..6 * k2 + 6]),
+            ) else {
+                continue;
+            };
+            for (a, &va) in ca.iter().enumerate() {
+                let va = w * va;
+                let start = (6 * k1 + a) * m + 6 * k2;
+                if let Some(row) = b
+                    .get_mut(start..start + 6)
+                    .and_then(|r| <&mut [f64; 6]>::try_from(r).ok())
+                {
+                    for l in 0..6 {
+                        row[l] += va * cb[l];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Prepares the dual step at a new linearisation point: the joints that start fixed (on a
+/// bound, gradient pointing outwards) and `J W Jᵀ` over the others, kept while steps from
+/// this point are tried with different damping.
+fn dual_prepare(ws: &mut RefineWorkspace, q: &[f64]) {
+    let mut b0 = std::mem::take(&mut ws.b0);
+    b0.fill(0.0);
+    for j in 0..ws.dof {
+        let fixed =
+            (q[j] <= ws.lower[j] && ws.g[j] < 0.0) || (q[j] >= ws.upper[j] && ws.g[j] > 0.0);
+        ws.free0[j] = !fixed;
+        if !fixed {
+            dual_term(ws, &mut b0, j, 1.0);
+        }
+    }
+    ws.b0 = b0;
+}
+
+/// [`damped_step`] through the dual system: with `W = D⁻¹` restricted to the free joints,
+/// `(JᵀJ + μD) δ = Jᵀr` has the solution `δ = W Jᵀ y` with `(J W Jᵀ + μI) y = r` (the same
+/// step, from a `rows×rows` instead of a `dof×dof` factorisation). Needs [`dual_prepare`].
+fn damped_step_dual(ws: &mut RefineWorkspace, q: &[f64], mu: f64) -> bool {
+    let n = ws.dof;
+    let m = ws.rows;
+    let ne = m / 6;
+    ws.free.copy_from_slice(&ws.free0);
+    let mut b1 = std::mem::take(&mut ws.b1);
+    b1.copy_from_slice(&ws.b0);
+    let mut ok = false;
+    for _ in 0..=n {
+        ws.bm.copy_from_slice(&b1);
+        for i in 0..m {
+            ws.bm[i * m + i] += mu;
+        }
+        ws.y.copy_from_slice(ws.rs.as_slice());
+        if !spd_solve(&mut ws.bm, m, &mut ws.y) {
+            break;
+        }
+        let js = ws.js.as_slice();
+        let mut changed = false;
+        for j in 0..n {
+            if !ws.free[j] {
+                ws.delta[j] = 0.0;
+                continue;
+            }
+            let col = &js[j * m..(j + 1) * m];
+            let mut v = 0.0;
+            for k in 0..ne {
+                if ws.moves[j * ne + k] {
+                    v += dot(&col[6 * k..6 * k + 6], &ws.y[6 * k..6 * k + 6]);
+                }
+            }
+            let d = v / ws.dw[j];
+            ws.delta[j] = d;
+            if (q[j] <= ws.lower[j] && d < 0.0) || (q[j] >= ws.upper[j] && d > 0.0) {
+                ws.free[j] = false;
+                changed = true;
+            }
+        }
+        if !changed {
+            ok = ws.delta.iter().all(|v| v.is_finite());
+            break;
+        }
+        // Remove the newly fixed joints from the system and solve again.
+        for j in 0..n {
+            if ws.free0[j] && !ws.free[j] && ws.delta[j] != 0.0 {
+                dual_term(ws, &mut b1, j, -1.0);
+                ws.delta[j] = 0.0;
+            }
+        }
+    }
+    ws.b1 = b1;
+    ok
+}
+
+/// The decrease `δᵀg − ½ δᵀAδ` predicted by the linear model for the step `ws.delta`.
+fn predicted_decrease(ws: &mut RefineWorkspace) -> f64 {
+    let n = ws.dof;
+    if !ws.dual {
+        let mut pred = 0.0;
+        for j in 0..n {
+            let mut ad = 0.0;
+            for k in 0..n {
+                ad += ws.a[j * n + k] * ws.delta[k];
+            }
+            pred += ws.delta[j] * (ws.g[j] - 0.5 * ad);
+        }
+        return pred;
+    }
+    // With A = JᵀJ and g = Jᵀr: δᵀg − ½ δᵀAδ = (Jδ)·r − ½ |Jδ|².
+    let m = ws.rows;
+    let ne = m / 6;
+    let js = ws.js.as_slice();
+    ws.jd.fill(0.0);
+    for j in 0..n {
+        let d = ws.delta[j];
+        if d == 0.0 {
+            continue;
+        }
+        let col = &js[j * m..(j + 1) * m];
+        for k in 0..ne {
+            if ws.moves[j * ne + k] {
+                for (x, c) in ws.jd[6 * k..6 * k + 6]
+                    .iter_mut()
+                    .zip(&col[6 * k..6 * k + 6])
+                {
+                    *x += d * c;
+                }
+            }
+        }
+    }
+    dot(&ws.jd, ws.rs.as_slice()) - 0.5 * dot(&ws.jd, &ws.jd)
+}
+
+/// Everything the damped steps from `q` share: the normal equations (or, for the dual solve,
+/// the gradient and the diagonal), the Marquardt scaling (the running maximum of the diagonal,
+/// floored) and, for the dual solve, the joint weights (the scaling times the joint-limit
+/// factor of weight `kappa`, see [`RefineConfig::limit_weight`]) and the dual system.
+fn linearise(ws: &mut RefineWorkspace, q: &[f64], kappa: f64) {
+    let n = ws.dof;
+    normal_equations(ws);
+    let amax = (0..n).map(|j| ws.a[j * n + j]).fold(0.0, f64::max);
+    let floor = (amax * 1e-12).max(f64::MIN_POSITIVE);
+    for j in 0..n {
+        ws.diag[j] = ws.diag[j].max(ws.a[j * n + j]).max(floor);
+    }
+    if ws.dual {
+        for j in 0..n {
+            let (l, u) = (ws.lower[j], ws.upper[j]);
+            let mid = 0.5 * (l + u);
+            let toward = (ws.g[j] > 0.0 && q[j] > mid) || (ws.g[j] < 0.0 && q[j] < mid);
+            let r = u - l;
+            let f = if toward && kappa > 0.0 && r > 0.0 && r.is_finite() {
+                let (a, b) = ((u - q[j]).max(1e-9 * r), (q[j] - l).max(1e-9 * r));
+                let h = r * r * (2.0 * q[j] - u - l).abs() / (4.0 * a * a * b * b);
+                (1.0 + kappa * h).min(1e8)
+            } else {
+                1.0
+            };
+            ws.dw[j] = ws.diag[j] * f;
+        }
+        dual_prepare(ws, q);
+    }
 }
 
 /// Refines `q` in place towards `goal` by damped least squares (Levenberg–Marquardt), keeping
@@ -620,12 +930,7 @@ pub(crate) fn refine_checked(
             }
         }
         if need_normal {
-            normal_equations(ws);
-            let amax = (0..n).map(|j| ws.a[j * n + j]).fold(0.0, f64::max);
-            let floor = (amax * 1e-12).max(f64::MIN_POSITIVE);
-            for j in 0..n {
-                ws.diag[j] = ws.diag[j].max(ws.a[j * n + j]).max(floor);
-            }
+            linearise(ws, q, c.limit_weight);
             need_normal = false;
         }
         iterations += 1;
@@ -635,6 +940,24 @@ pub(crate) fn refine_checked(
         let mut accepted = false;
         if ok {
             let mut moved = false;
+            let trunc = c.min_step_fraction;
+            if ws.dual && trunc < 1.0 {
+                // Shorten a step that leaves the box (to no less than `trunc` of it) before
+                // projecting it, so that fewer joints are driven onto their limits at once.
+                let mut alpha: f64 = 1.0;
+                for j in 0..n {
+                    let t = q[j] + ws.delta[j];
+                    if t > ws.upper[j] && ws.delta[j] > 0.0 {
+                        alpha = alpha.min((ws.upper[j] - q[j]) / ws.delta[j]);
+                    } else if t < ws.lower[j] && ws.delta[j] < 0.0 {
+                        alpha = alpha.min((ws.lower[j] - q[j]) / ws.delta[j]);
+                    }
+                }
+                let alpha = alpha.max(trunc);
+                for j in 0..n {
+                    ws.delta[j] *= alpha;
+                }
+            }
             for j in 0..n {
                 let t = (q[j] + ws.delta[j]).clamp(ws.lower[j], ws.upper[j]);
                 ws.q_trial[j] = t;
@@ -652,14 +975,7 @@ pub(crate) fn refine_checked(
                 break;
             }
             // Predicted decrease of the linear model for the projected step.
-            let mut pred = 0.0;
-            for j in 0..n {
-                let mut ad = 0.0;
-                for k in 0..n {
-                    ad += ws.a[j * n + k] * ws.delta[k];
-                }
-                pred += ws.delta[j] * (ws.g[j] - 0.5 * ad);
-            }
+            let pred = predicted_decrease(ws);
             let trial = evaluate(
                 robot,
                 goal,
@@ -844,6 +1160,10 @@ pub(crate) fn random_joints(lower: &[f64], upper: &[f64], rng: &mut ChaCha8Rng, 
     }
 }
 
+/// A partial restart of [`solve_lm`] keeps the joints of the end-effectors within this many
+/// times their tolerances (1 mm and 1e-3 rad at the default 1 µm and 1e-6 rad).
+const PARTIAL_RESTART_SLACK: f64 = 1000.0;
+
 /// Levenberg–Marquardt with seeded random restarts: the first attempt starts at `q0` (clamped
 /// into the limits) or, without one, at the middle of the limits; the next ones at uniform
 /// random joint vectors from `ChaCha8Rng::seed_from_u64(seed)`. Stops at the first converged
@@ -883,9 +1203,14 @@ pub fn solve_lm_with(
     let mut attempts = 0;
     let mut iterations = 0;
     let mut stop = LmStop::AttemptsExhausted;
-    // Partial restart (several end-effectors, some met): re-draw only the joints that move no
-    // met end-effector, at most twice in a row before a full restart.
+    // Partial restart (several end-effectors, some but not all met or nearly met): re-draw
+    // only the joints that move no such end-effector, at most twice in a row before a full
+    // restart.
     let mut keep = vec![false; robot.dof()];
+    let (pos_tol, ori_tol) = (
+        cfg.position_tolerance(robot),
+        cfg.config().orientation_tolerance,
+    );
     let mut partial_streak = 0;
     let mut last_met: Vec<bool> = Vec::new();
     while attempts < budget.max_attempts {
@@ -897,7 +1222,8 @@ pub fn solve_lm_with(
         }
         if attempts > 0 {
             keep.fill(false);
-            let partial = partial_streak < 2 && last_met.iter().any(|&m| m);
+            let partial =
+                partial_streak < 2 && last_met.iter().any(|&m| m) && !last_met.iter().all(|&m| m);
             if partial {
                 for (e, _) in robot
                     .end_effectors()
@@ -923,7 +1249,14 @@ pub fn solve_lm_with(
         attempts += 1;
         let out = refine_checked(robot, goal, &mut q, cfg, ws, deadline)?;
         iterations += out.iterations;
-        last_met.clone_from(&out.target_met);
+        // For the partial restart, an end-effector within `PARTIAL_RESTART_SLACK` times its
+        // tolerances counts as met: the run stalled with it nearly there.
+        last_met.clear();
+        last_met.extend((0..out.target_met.len()).map(|k| {
+            out.target_met[k]
+                || (out.position_error[k] < PARTIAL_RESTART_SLACK * pos_tol
+                    && out.orientation_error[k] < PARTIAL_RESTART_SLACK * ori_tol)
+        }));
         let better = best.as_ref().is_none_or(|(_, b)| {
             (out.converged && !b.converged) || (out.converged == b.converged && out.cost < b.cost)
         });
@@ -1024,6 +1357,18 @@ mod tests {
                 stall_ratio: 1.0,
                 ..Default::default()
             },
+            RefineConfig {
+                limit_weight: -1.0,
+                ..Default::default()
+            },
+            RefineConfig {
+                min_step_fraction: 0.0,
+                ..Default::default()
+            },
+            RefineConfig {
+                min_step_fraction: 1.5,
+                ..Default::default()
+            },
         ];
         for c in bad {
             assert!(
@@ -1087,11 +1432,113 @@ mod tests {
     }
 
     #[test]
+    fn fixed_size_solves_match_the_generic_cholesky() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for n in [6, 12] {
+            let b = DMatrix::<f64>::from_fn(n, n, |_, _| rng.random::<f64>() - 0.5);
+            let a = &b * b.transpose() + DMatrix::<f64>::identity(n, n) * 0.01;
+            let mut m1: Vec<f64> = (0..n * n).map(|k| a[(k / n, k % n)]).collect();
+            let mut m2 = m1.clone();
+            let rhs: Vec<f64> = (0..n).map(|i| i as f64 - 3.0).collect();
+            let (mut x1, mut x2) = (rhs.clone(), rhs.clone());
+            assert!(spd_solve(&mut m1, n, &mut x1));
+            assert!(cholesky_in_place(&mut m2, n));
+            cholesky_solve(&m2, n, &mut x2);
+            for i in 0..n {
+                assert!(
+                    (x1[i] - x2[i]).abs() < 1e-9 * (1.0 + x2[i].abs()),
+                    "n {n}: {x1:?} vs {x2:?}"
+                );
+            }
+        }
+        let mut not_pd = vec![0.0; 36];
+        let mut x = vec![1.0; 6];
+        assert!(!spd_solve(&mut not_pd, 6, &mut x));
+    }
+
+    /// The dual (`rows×rows`) step equals the primal (`dof×dof`) one, active set included.
+    #[test]
+    fn dual_step_equals_primal_step_on_the_dual_arm() -> Result<()> {
+        let robot = crate::robots::builtin("dual_arm17")?;
+        let cfg = RefineConfig::default().check()?;
+        let tol = Tol {
+            pos: cfg.position_tolerance(&robot),
+            ori: 1e-6,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let (lo, hi) = (robot.lower(), robot.upper());
+        let mut compared = 0;
+        for trial in 0..40i32 {
+            let mut qt = vec![0.0; robot.dof()];
+            random_joints(&lo, &hi, &mut rng, &mut qt);
+            let goal = Goal::from_fk(&robot, &qt)?;
+            let mut q = vec![0.0; robot.dof()];
+            random_joints(&lo, &hi, &mut rng, &mut q);
+            // Put a few joints on their bounds so that the active set has work to do.
+            for j in 0..robot.dof() {
+                if (j + trial as usize) % 4 == 0 {
+                    q[j] = if rng.random::<bool>() { lo[j] } else { hi[j] };
+                }
+            }
+            let mut steps = Vec::new();
+            for dual in [false, true] {
+                let mut ws = RefineWorkspace::new(&robot);
+                assert!(ws.dual, "the dual arm has fewer rows than joints");
+                ws.dual = dual;
+                fill_scale(&goal, tol, cfg.orientation_weight(&robot), &mut ws.scale);
+                evaluate(
+                    &robot,
+                    &goal,
+                    &q,
+                    &mut ws.fk,
+                    &mut ws.poses,
+                    &mut ws.jac,
+                    &mut ws.err,
+                    &ws.scale,
+                );
+                ws.diag.fill(0.0);
+                linearise(&mut ws, &q, 0.0);
+                let mu = 10f64.powi(trial % 5 - 3);
+                let ok = damped_step(&mut ws, &q, mu);
+                steps.push((ok, ws.delta.clone(), predicted_decrease(&mut ws)));
+            }
+            let ((ok_p, dp, pp), (ok_d, dd, pd)) = (&steps[0], &steps[1]);
+            assert_eq!(ok_p, ok_d);
+            if !ok_p {
+                continue;
+            }
+            compared += 1;
+            let scale = dp.iter().fold(1e-12f64, |m, v| m.max(v.abs()));
+            for j in 0..robot.dof() {
+                assert!(
+                    (dp[j] - dd[j]).abs() <= 1e-7 * scale,
+                    "trial {trial} joint {j}: primal {} dual {}",
+                    dp[j],
+                    dd[j]
+                );
+            }
+            assert!(
+                (pp - pd).abs() <= 1e-6 * pp.abs().max(1e-12),
+                "{pp} vs {pd}"
+            );
+        }
+        assert!(compared >= 30, "only {compared} steps compared");
+        Ok(())
+    }
+
+    #[test]
     fn default_tolerance_is_one_micrometre_in_robot_units() -> Result<()> {
         let r = crate::robots::builtin("articulated3")?;
         let cfg = RefineConfig::default().check()?;
         assert!((cfg.position_tolerance(&r) - 1e-3).abs() < 1e-15);
-        assert!((cfg.orientation_weight(&r) - 1e3).abs() < 1e-9);
+        // The default orientation weight: a quarter of the reach (570 mm).
+        assert!((cfg.orientation_weight(&r) - 142.5).abs() < 1e-9);
+        let fixed = RefineConfig {
+            orientation_weight: Some(7.0),
+            ..Default::default()
+        }
+        .check()?;
+        assert_eq!(fixed.orientation_weight(&r), 7.0);
         Ok(())
     }
 }
