@@ -4,31 +4,13 @@
 //! `cargo bench -p swarmik --bench pso`
 
 use criterion::{black_box, Criterion};
-use swarmik::pso::{MutationConfig, NoObserver, NoPolish, Objective, Swarm, SwarmConfig};
-
-/// The 6-D sphere on [-5, 5]^6.
-struct Sphere;
-
-impl Objective for Sphere {
-    type Workspace = ();
-    fn dim(&self) -> usize {
-        6
-    }
-    fn lower(&self) -> &[f64] {
-        &[-5.0; 6]
-    }
-    fn upper(&self) -> &[f64] {
-        &[5.0; 6]
-    }
-    fn workspace(&self) {}
-    fn evaluate(&self, _: &mut (), xs: &[f64], out: &mut [f64]) {
-        for (x, f) in xs.chunks_exact(6).zip(out) {
-            *f = x.iter().map(|v| v * v).sum();
-        }
-    }
-}
+use swarmik::pso::{FnObjective, MutationConfig, NoObserver, NoPolish, Swarm, SwarmConfig};
 
 fn bench(c: &mut Criterion) {
+    // The 6-D sphere on [-5, 5]^6.
+    let sphere = FnObjective::new(vec![-5.0; 6], vec![5.0; 6], |x: &[f64]| {
+        x.iter().map(|v| v * v).sum()
+    });
     let mut group = c.benchmark_group("swarm_40x6_1000_iterations");
     let plain = SwarmConfig {
         iterations: 1000,
@@ -48,7 +30,7 @@ fn bench(c: &mut Criterion) {
         group.bench_function(name, |b| {
             b.iter(|| {
                 seed += 1;
-                black_box(swarm.run(&Sphere, seed, &mut NoObserver, &mut NoPolish))
+                black_box(swarm.run(&sphere, seed, &mut NoObserver, &mut NoPolish))
             })
         });
     }

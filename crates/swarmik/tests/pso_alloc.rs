@@ -9,37 +9,13 @@ use std::alloc::System;
 
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
 use swarmik::pso::{
-    BoundaryMode, MutationConfig, NoObserver, NoPolish, Objective, Polish, Swarm, SwarmConfig,
+    BoundaryMode, FnObjective, MutationConfig, NoObserver, NoPolish, Objective, Polish, Swarm,
+    SwarmConfig,
 };
 
 #[global_allocator]
 static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
-struct Sphere {
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-}
-
-impl Objective for Sphere {
-    type Workspace = ();
-    fn dim(&self) -> usize {
-        self.lo.len()
-    }
-    fn lower(&self) -> &[f64] {
-        &self.lo
-    }
-    fn upper(&self) -> &[f64] {
-        &self.hi
-    }
-    fn workspace(&self) {}
-    fn evaluate(&self, _: &mut (), xs: &[f64], out: &mut [f64]) {
-        for (x, f) in xs.chunks_exact(self.dim()).zip(out) {
-            *f = x.iter().map(|v| (v - 0.3) * (v - 0.3)).sum();
-        }
-    }
-}
-
-/// A polish that does a little work without allocating.
 struct Nudge;
 
 impl<O: Objective> Polish<O> for Nudge {
@@ -70,10 +46,9 @@ fn allocations<O: Objective>(config: &SwarmConfig, obj: &O, polish: bool) -> (us
 
 #[test]
 fn iterations_do_not_allocate() {
-    let obj = Sphere {
-        lo: vec![-5.0; 8],
-        hi: vec![5.0; 8],
-    };
+    let obj = FnObjective::new(vec![-5.0; 8], vec![5.0; 8], |x: &[f64]| {
+        x.iter().map(|v| (v - 0.3) * (v - 0.3)).sum()
+    });
     let configs = [
         SwarmConfig::default(),
         SwarmConfig {

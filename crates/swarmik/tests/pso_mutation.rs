@@ -1,46 +1,19 @@
 //! MuPSO (spec §5): stagnation detection, and rescue of a swarm that plain PSO lets stagnate.
 
 use swarmik::pso::{
-    IterationState, MutationConfig, NoObserver, NoPolish, Objective, Observer, Schedule,
-    StagnationDetector, Swarm, SwarmConfig, SwarmOutcome,
+    FnObjective, IterationState, MutationConfig, NoObserver, NoPolish, Objective, Observer,
+    Schedule, StagnationDetector, Swarm, SwarmConfig, SwarmOutcome,
 };
 
-/// Rastrigin: many regularly spaced local minima around the global one at the origin.
-struct Rastrigin {
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-}
-
-impl Rastrigin {
-    fn new(d: usize) -> Self {
-        Self {
-            lo: vec![-5.12; d],
-            hi: vec![5.12; d],
-        }
-    }
-}
-
-impl Objective for Rastrigin {
-    type Workspace = ();
-    fn dim(&self) -> usize {
-        self.lo.len()
-    }
-    fn lower(&self) -> &[f64] {
-        &self.lo
-    }
-    fn upper(&self) -> &[f64] {
-        &self.hi
-    }
-    fn workspace(&self) {}
-    fn evaluate(&self, _: &mut (), xs: &[f64], out: &mut [f64]) {
-        let tau = std::f64::consts::TAU;
-        for (x, f) in xs.chunks_exact(self.dim()).zip(out) {
-            *f = x
-                .iter()
-                .map(|v| v * v - 10.0 * (tau * v).cos() + 10.0)
-                .sum();
-        }
-    }
+/// Rastrigin on `[-5.12, 5.12]^d`: many regularly spaced local minima around the global one
+/// at the origin.
+fn rastrigin(d: usize) -> FnObjective<impl Fn(&[f64]) -> f64 + Sync> {
+    let tau = std::f64::consts::TAU;
+    FnObjective::new(vec![-5.12; d], vec![5.12; d], move |x: &[f64]| {
+        x.iter()
+            .map(|v| v * v - 10.0 * (tau * v).cos() + 10.0)
+            .sum()
+    })
 }
 
 fn run(config: &SwarmConfig, obj: &impl Objective, seed: u64) -> SwarmOutcome {
@@ -62,7 +35,7 @@ fn stagnating(mutation: Option<MutationConfig>) -> SwarmConfig {
 
 #[test]
 fn mupso_rescues_a_stagnating_swarm() {
-    let obj = Rastrigin::new(6);
+    let obj = rastrigin(6);
     let seeds = 0..12u64;
     let mut wins = 0;
     let (mut plain_sum, mut mu_sum) = (0.0, 0.0);
@@ -111,7 +84,7 @@ impl Observer for Monotone {
 
 #[test]
 fn best_so_far_is_never_lost() {
-    let obj = Rastrigin::new(4);
+    let obj = rastrigin(4);
     // Aggressive mutation: every 3 stalled iterations, re-sample everything but the best.
     let m = MutationConfig {
         stall_iterations: 3,

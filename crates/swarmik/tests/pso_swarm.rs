@@ -3,8 +3,8 @@
 
 use rayon::prelude::*;
 use swarmik::pso::{
-    BoundaryMode, CurveRecorder, IterationState, NoObserver, NoPolish, Objective, Observer, Polish,
-    Schedule, StopReason, Swarm, SwarmConfig, SwarmOutcome,
+    BoundaryMode, CurveRecorder, FnObjective, IterationState, NoObserver, NoPolish, Objective,
+    Observer, Polish, Schedule, StopReason, Swarm, SwarmConfig, SwarmOutcome,
 };
 use swarmik::Error;
 
@@ -68,31 +68,13 @@ impl Objective for Sphere {
     }
 }
 
-struct Rosenbrock {
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-}
-
-impl Objective for Rosenbrock {
-    type Workspace = ();
-    fn dim(&self) -> usize {
-        self.lo.len()
-    }
-    fn lower(&self) -> &[f64] {
-        &self.lo
-    }
-    fn upper(&self) -> &[f64] {
-        &self.hi
-    }
-    fn workspace(&self) {}
-    fn evaluate(&self, _: &mut (), xs: &[f64], out: &mut [f64]) {
-        for (x, f) in xs.chunks_exact(self.dim()).zip(out) {
-            *f = x
-                .windows(2)
-                .map(|p| 100.0 * (p[1] - p[0] * p[0]).powi(2) + (1.0 - p[0]).powi(2))
-                .sum();
-        }
-    }
+/// Rosenbrock's function on `[lo, hi]^d` (minimum 0 at (1, …, 1)).
+fn rosenbrock(d: usize, lo: f64, hi: f64) -> FnObjective<impl Fn(&[f64]) -> f64 + Sync> {
+    FnObjective::new(vec![lo; d], vec![hi; d], |x: &[f64]| {
+        x.windows(2)
+            .map(|p| 100.0 * (p[1] - p[0] * p[0]).powi(2) + (1.0 - p[0]).powi(2))
+            .sum()
+    })
 }
 
 fn swarm(f: impl FnOnce(&mut SwarmConfig)) -> Swarm {
@@ -118,10 +100,7 @@ fn spso_minimises_the_10d_sphere() {
 
 #[test]
 fn spso_on_the_10d_rosenbrock() {
-    let obj = Rosenbrock {
-        lo: vec![-5.0; 10],
-        hi: vec![10.0; 10],
-    };
+    let obj = rosenbrock(10, -5.0, 10.0);
     let s = swarm(|_| {});
     let results: Vec<f64> = (0..10u64)
         .map(|seed| run(&s, &obj, seed).best_fitness)
@@ -146,10 +125,7 @@ fn same(a: &SwarmOutcome, b: &SwarmOutcome) -> bool {
 
 #[test]
 fn runs_are_bit_identical_for_a_seed() {
-    let obj = Rosenbrock {
-        lo: vec![-5.0; 6],
-        hi: vec![10.0; 6],
-    };
+    let obj = rosenbrock(6, -5.0, 10.0);
     for name in ["spso", "pso11", "mupso"] {
         let s = swarm(|c| {
             c.iterations = 300;
@@ -165,10 +141,7 @@ fn runs_are_bit_identical_for_a_seed() {
 
 #[test]
 fn results_do_not_depend_on_the_thread_count() {
-    let obj = Rosenbrock {
-        lo: vec![-5.0; 6],
-        hi: vec![10.0; 6],
-    };
+    let obj = rosenbrock(6, -5.0, 10.0);
     let s = swarm(|c| {
         c.iterations = 200;
         c.mutation = Some(Default::default());

@@ -4,24 +4,13 @@
 //! references of every formula, is described in `docs/swarm.md`.
 //!
 //! ```
-//! use swarmik::pso::{Objective, Swarm, SwarmConfig, NoObserver, NoPolish};
+//! use swarmik::pso::{FnObjective, NoObserver, NoPolish, Swarm, SwarmConfig};
 //!
-//! /// The sphere function on [-5, 5]^3.
-//! struct Sphere { lo: [f64; 3], hi: [f64; 3] }
-//! impl Objective for Sphere {
-//!     type Workspace = ();
-//!     fn dim(&self) -> usize { 3 }
-//!     fn lower(&self) -> &[f64] { &self.lo }
-//!     fn upper(&self) -> &[f64] { &self.hi }
-//!     fn workspace(&self) {}
-//!     fn evaluate(&self, _: &mut (), xs: &[f64], out: &mut [f64]) {
-//!         for (x, f) in xs.chunks_exact(3).zip(out) {
-//!             *f = x.iter().map(|v| v * v).sum();
-//!         }
-//!     }
-//! }
-//!
-//! let obj = Sphere { lo: [-5.0; 3], hi: [5.0; 3] };
+//! // The sphere function on [-5, 5]³ (implement [`Objective`] directly to evaluate a
+//! // whole swarm per call, as the IK objective does with its batch FK).
+//! let obj = FnObjective::new(vec![-5.0; 3], vec![5.0; 3], |x: &[f64]| {
+//!     x.iter().map(|v| v * v).sum()
+//! });
 //! let config = SwarmConfig { iterations: 500, ..Default::default() }.with_preset("spso")?;
 //! let swarm = Swarm::new(config.check()?);
 //! let outcome = swarm.run(&obj, 42, &mut NoObserver, &mut NoPolish)?;
@@ -39,7 +28,7 @@ pub mod swarm;
 
 pub use config::{BoundaryMode, SwarmConfig, ValidSwarmConfig};
 pub use mutation::{MutationConfig, StagnationDetector};
-pub use objective::Objective;
+pub use objective::{FnObjective, Objective};
 pub use observer::{CurveRecorder, IterationState, NoObserver, Observer};
 pub use polish::{NoPolish, Polish};
 pub use schedule::{

@@ -24,3 +24,58 @@ pub trait Objective: Sync {
         false
     }
 }
+
+/// An [`Objective`] from a plain function of one point over a box: the quickest way to run a
+/// swarm on anything that is not a robot.
+///
+/// ```
+/// use swarmik::pso::{FnObjective, NoObserver, NoPolish, Swarm, SwarmConfig};
+///
+/// // The sphere function on [-5, 5]³.
+/// let obj = FnObjective::new(vec![-5.0; 3], vec![5.0; 3], |x: &[f64]| {
+///     x.iter().map(|v| v * v).sum()
+/// });
+/// let config = SwarmConfig { iterations: 500, ..Default::default() }.with_preset("spso")?;
+/// let outcome = Swarm::new(config.check()?).run(&obj, 42, &mut NoObserver, &mut NoPolish)?;
+/// assert!(outcome.best_fitness < 1e-10);
+/// # Ok::<(), swarmik::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct FnObjective<F> {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    f: F,
+}
+
+impl<F: Fn(&[f64]) -> f64 + Sync> FnObjective<F> {
+    /// `f` over the box `[lower, upper]` (one bound per variable; the swarm checks them when a
+    /// run starts).
+    pub fn new(lower: Vec<f64>, upper: Vec<f64>, f: F) -> Self {
+        FnObjective { lower, upper, f }
+    }
+}
+
+impl<F: Fn(&[f64]) -> f64 + Sync> Objective for FnObjective<F> {
+    type Workspace = ();
+
+    fn dim(&self) -> usize {
+        self.lower.len()
+    }
+
+    fn lower(&self) -> &[f64] {
+        &self.lower
+    }
+
+    fn upper(&self) -> &[f64] {
+        &self.upper
+    }
+
+    fn workspace(&self) {}
+
+    fn evaluate(&self, _: &mut (), xs: &[f64], out: &mut [f64]) {
+        let d = self.dim().max(1);
+        for (x, o) in xs.chunks_exact(d).zip(out) {
+            *o = (self.f)(x);
+        }
+    }
+}
