@@ -22,19 +22,9 @@
 use k::nalgebra as kna;
 use k::InverseKinematicsSolver;
 use std::time::Duration;
-use swarmik::bench_ik::{make_cases, run_cases, BenchIkConfig, BenchIkReport};
-
-/// The benchmark robots: name (file `robots/urdf/<name>.urdf`) and tip links (base `base_link`).
-const ROBOTS: &[(&str, &[&str])] = &[
-    ("articulated3", &["tool"]),
-    ("scara4", &["tool"]),
-    ("articulated6_small", &["tool"]),
-    ("articulated6_big", &["tool"]),
-    ("stanford6", &["tool"]),
-    ("dual_arm17", &["arm_a", "arm_b"]),
-    ("ur5", &["tool0"]),
-    ("panda7", &["flange"]),
-];
+use swarmik::bench_ik::{
+    make_cases, run_cases, BenchIkConfig, BenchIkReport, URDF_ROBOTS as ROBOTS,
+};
 
 struct Args {
     samples: usize,

@@ -8,18 +8,7 @@
 //! One file `OUT_DIR/<robot>.jsonl` per robot of `robots/urdf/` (base `base_link`).
 
 use std::io::BufWriter;
-use swarmik::bench_ik::{make_cases, write_cases_jsonl};
-
-const ROBOTS: &[(&str, &[&str])] = &[
-    ("articulated3", &["tool"]),
-    ("scara4", &["tool"]),
-    ("articulated6_small", &["tool"]),
-    ("articulated6_big", &["tool"]),
-    ("stanford6", &["tool"]),
-    ("dual_arm17", &["arm_a", "arm_b"]),
-    ("ur5", &["tool0"]),
-    ("panda7", &["flange"]),
-];
+use swarmik::bench_ik::{make_cases, write_cases_jsonl, URDF_ROBOTS as ROBOTS};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);

@@ -31,6 +31,19 @@ use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::time::{Duration, Instant};
 
+/// The URDF robots shipped under `robots/urdf/` (file `<name>.urdf`, base link `base_link`)
+/// with their tip links: the paper robots written as URDF, UR5 and Panda.
+pub const URDF_ROBOTS: &[(&str, &[&str])] = &[
+    ("articulated3", &["tool"]),
+    ("scara4", &["tool"]),
+    ("articulated6_small", &["tool"]),
+    ("articulated6_big", &["tool"]),
+    ("stanford6", &["tool"]),
+    ("dual_arm17", &["arm_a", "arm_b"]),
+    ("ur5", &["tool0"]),
+    ("panda7", &["flange"]),
+];
+
 /// Settings of one benchmark run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BenchIkConfig {
