@@ -9,6 +9,9 @@ use super::sincos::sin_cos_lanes;
 use crate::error::Result;
 use nalgebra::DMatrix;
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
 impl Robot {
     /// Poses of every end-effector (in [`Robot::end_effectors`] order) for joint vector `q`.
     ///
@@ -284,19 +287,43 @@ impl<const N: usize> RowLanes<N> {
 fn apply<const N: usize>(rows: &mut [RowLanes<N>; 3], op: &LinkOp) {
     match *op {
         LinkOp::Identity => {}
-        LinkOp::Tx { a } => rows.iter_mut().for_each(|r| r.trans_x(a)),
-        LinkOp::RxPos => rows.iter_mut().for_each(|r| r.quarter_pos()),
-        LinkOp::RxNeg => rows.iter_mut().for_each(|r| r.quarter_neg()),
-        LinkOp::TxRxPos { a } => rows.iter_mut().for_each(|r| {
-            r.trans_x(a);
-            r.quarter_pos();
-        }),
-        LinkOp::TxRxNeg { a } => rows.iter_mut().for_each(|r| {
-            r.trans_x(a);
-            r.quarter_neg();
-        }),
-        LinkOp::TxRx { a, ca, sa } => rows.iter_mut().for_each(|r| r.trans_x_rot_x(a, ca, sa)),
-        LinkOp::General(ref g) => rows.iter_mut().for_each(|r| r.general(g)),
+        LinkOp::Tx { a } => {
+            for r in rows.iter_mut() {
+                r.trans_x(a);
+            }
+        }
+        LinkOp::RxPos => {
+            for r in rows.iter_mut() {
+                r.quarter_pos();
+            }
+        }
+        LinkOp::RxNeg => {
+            for r in rows.iter_mut() {
+                r.quarter_neg();
+            }
+        }
+        LinkOp::TxRxPos { a } => {
+            for r in rows.iter_mut() {
+                r.trans_x(a);
+                r.quarter_pos();
+            }
+        }
+        LinkOp::TxRxNeg { a } => {
+            for r in rows.iter_mut() {
+                r.trans_x(a);
+                r.quarter_neg();
+            }
+        }
+        LinkOp::TxRx { a, ca, sa } => {
+            for r in rows.iter_mut() {
+                r.trans_x_rot_x(a, ca, sa);
+            }
+        }
+        LinkOp::General(ref g) => {
+            for r in rows.iter_mut() {
+                r.general(g);
+            }
+        }
     }
 }
 
@@ -309,9 +336,13 @@ fn joint_and_post<const N: usize>(
     post: &LinkOp,
 ) {
     if with_d {
-        rows.iter_mut().for_each(|r| r.rot_z_trans_z::<true>(j));
+        for r in rows.iter_mut() {
+            r.rot_z_trans_z::<true>(j);
+        }
     } else {
-        rows.iter_mut().for_each(|r| r.rot_z_trans_z::<false>(j));
+        for r in rows.iter_mut() {
+            r.rot_z_trans_z::<false>(j);
+        }
     }
     apply(rows, post);
 }
@@ -434,6 +465,11 @@ pub struct BatchFk {
     prismatic: Vec<(usize, usize, f64)>,
     /// Per segment: `(cos θ, sin θ, d)` lanes for the current chunk.
     joints: Vec<JointLanes>,
+    /// Per joint: its values in the current chunk.
+    qt: Vec<L>,
+    /// The sine/cosine constants for the AVX2 kernel.
+    #[cfg(target_arch = "x86_64")]
+    sin_cos_k: Box<[L; 16]>,
     /// Per end-effector: its segment and, unless the identity, its tool.
     ees: Vec<(usize, Option<Frame>)>,
     /// Per end-effector: its poses for the current chunk.
@@ -506,6 +542,9 @@ impl BatchFk {
             revolute,
             prismatic,
             joints,
+            qt: vec![[0.0; LANES]; robot.dof()],
+            #[cfg(target_arch = "x86_64")]
+            sin_cos_k: Box::new(avx2::sin_cos_constants()),
             ee_poses: vec![base; ees.len()],
             ees,
             base,
@@ -522,15 +561,58 @@ impl BatchFk {
         let ne = self.ees.len();
         let n = qs.len() / self.dof.max(1);
         assert!(out.len() >= n * ne, "BatchFk::eval: output too short");
-        self.eval_lanes(robot, qs, |start, m, poses| {
+        self.check_robot(robot);
+        if has_avx2() {
+            self.eval_avx2_checked(qs, out);
+        } else {
+            self.chunks(qs, &mut Unpack { out, ne }, Self::chunk);
+        }
+    }
+
+    /// [`BatchFk::eval`] with the AVX2 kernel and unpacking, compiled for AVX2.
+    #[allow(unsafe_code)]
+    fn eval_avx2_checked(&mut self, qs: &[f64], out: &mut [Frame]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            debug_assert!(has_avx2());
+            // SAFETY: only called when `has_avx2()` is true, so the CPU executes every
+            // instruction `eval_avx2` may contain.
+            unsafe { self.eval_avx2(qs, out) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let ne = self.ees.len();
+            self.chunks(qs, &mut Unpack { out, ne }, Self::chunk);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn eval_avx2(&mut self, qs: &[f64], out: &mut [Frame]) {
+        let ne = self.ees.len();
+        let dof = self.dof;
+        let n = qs.len() / dof.max(1);
+        let mut start = 0;
+        while start < n {
+            let m = (n - start).min(LANES);
+            avx2::chunk(self, &qs[start * dof..(start + m) * dof], m);
+            let poses = ChunkPoses {
+                frames: &self.frames,
+                tooled: &self.ee_poses,
+                ees: &self.ees,
+            };
             let o = &mut out[start * ne..(start + m) * ne];
-            for k in 0..ne {
-                let pose = poses.get(k);
-                for l in 0..m {
-                    o[l * ne + k] = pose.lane(l);
+            if m == LANES {
+                for k in 0..ne {
+                    let mut lanes = o.iter_mut().skip(k).step_by(ne);
+                    let out4 = std::array::from_fn(|_| lanes.next().expect("four lanes"));
+                    avx2::unpack(poses.get(k), out4);
                 }
+            } else {
+                Unpack { out: o, ne }.visit(0, m, &poses);
             }
-        });
+            start += m;
+        }
     }
 
     /// Evaluates `qs.len() / dof` joint vectors (particle-major) [`LANES`] at a time and,
@@ -543,37 +625,138 @@ impl BatchFk {
     where
         F: FnMut(usize, usize, &ChunkPoses<'_>),
     {
-        let dof = self.dof;
+        self.run(robot, qs, &mut visit);
+    }
+
+    /// Panics if `robot` is not the robot this `BatchFk` was made for.
+    fn check_robot(&self, robot: &Robot) {
         assert!(
-            robot.dof() == dof && robot.segments().len() == self.n_segments,
+            robot.dof() == self.dof && robot.segments().len() == self.n_segments,
             "BatchFk: a different robot than the one given to BatchFk::new"
         );
+    }
+
+    /// Checks the robot, then evaluates the chunks with the widest vector instructions this
+    /// CPU has. Both paths perform the same IEEE-754 operations in the same order (Rust never
+    /// fuses a multiply and an add on its own, and FMA is not enabled), so they give the
+    /// same bits; only the register width and the instruction encoding differ.
+    fn run<V: ChunkVisitor>(&mut self, robot: &Robot, qs: &[f64], visit: &mut V) {
+        self.check_robot(robot);
+        if has_avx2() {
+            self.chunks_avx2_checked(qs, visit);
+        } else {
+            self.chunks(qs, visit, Self::chunk);
+        }
+    }
+
+    /// Every chunk of `qs`: `kernel` (the portable [`BatchFk::chunk`] or the AVX2 one), then
+    /// `visit`.
+    #[inline(always)]
+    fn chunks<V: ChunkVisitor>(
+        &mut self,
+        qs: &[f64],
+        visit: &mut V,
+        mut kernel: impl FnMut(&mut BatchFk, &[f64], usize),
+    ) {
+        let dof = self.dof;
         let n = qs.len() / dof.max(1);
         let mut start = 0;
         while start < n {
             let m = (n - start).min(LANES);
-            let chunk = &qs[start * dof..(start + m) * dof];
-            joint_lanes(
-                &self.revolute,
-                &self.prismatic,
-                chunk,
-                dof,
-                m,
-                &mut self.joints,
-            );
-            chain(&self.steps, &self.joints, &self.base, &mut self.frames);
-            for ((seg, tool), pose) in self.ees.iter().zip(self.ee_poses.iter_mut()) {
-                if let Some(t) = tool {
-                    *pose = self.frames[*seg].compose(t);
-                }
-            }
+            kernel(self, &qs[start * dof..(start + m) * dof], m);
             let poses = ChunkPoses {
                 frames: &self.frames,
                 tooled: &self.ee_poses,
                 ees: &self.ees,
             };
-            visit(start, m, &poses);
+            visit.visit(start, m, &poses);
             start += m;
+        }
+    }
+
+    /// [`BatchFk::chunks`] with the AVX2 kernel, compiled for AVX2.
+    #[allow(unsafe_code)]
+    fn chunks_avx2_checked<V: ChunkVisitor>(&mut self, qs: &[f64], visit: &mut V) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            debug_assert!(has_avx2());
+            // SAFETY: only called when `has_avx2()` is true, so the CPU executes every
+            // instruction `chunks_avx2` may contain.
+            unsafe { self.chunks_avx2(qs, visit) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        self.chunks(qs, visit, Self::chunk);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn chunks_avx2<V: ChunkVisitor>(&mut self, qs: &[f64], visit: &mut V) {
+        self.chunks(qs, visit, |fk, chunk, m| avx2::chunk(fk, chunk, m));
+    }
+
+    /// Phases 1 and 2, and the tools, for the `m` joint vectors of `chunk`.
+    #[inline(always)]
+    fn chunk(&mut self, chunk: &[f64], m: usize) {
+        transpose(chunk, self.dof, m, &mut self.qt);
+        joint_lanes(&self.revolute, &self.prismatic, &self.qt, &mut self.joints);
+        chain(&self.steps, &self.joints, &self.base, &mut self.frames);
+        self.apply_tools();
+    }
+
+    /// The poses of the end-effectors with a tool.
+    #[inline(always)]
+    fn apply_tools(&mut self) {
+        for ((seg, tool), pose) in self.ees.iter().zip(self.ee_poses.iter_mut()) {
+            if let Some(t) = tool {
+                *pose = self.frames[*seg].compose(t);
+            }
+        }
+    }
+}
+
+/// Whether the CPU has AVX2 (cached by the standard library after the first query).
+#[inline(always)]
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// What [`BatchFk`] does with each chunk's poses: a closure of [`BatchFk::eval_lanes`], or
+/// the unpacking of [`BatchFk::eval`] (a type of its own so that it is inlined into the
+/// chunk loop).
+trait ChunkVisitor {
+    fn visit(&mut self, start: usize, m: usize, poses: &ChunkPoses<'_>);
+}
+
+impl<F: FnMut(usize, usize, &ChunkPoses<'_>)> ChunkVisitor for F {
+    #[inline(always)]
+    fn visit(&mut self, start: usize, m: usize, poses: &ChunkPoses<'_>) {
+        self(start, m, poses)
+    }
+}
+
+/// [`BatchFk::eval`]'s visitor: one [`Frame`] per joint vector and end-effector.
+struct Unpack<'a> {
+    out: &'a mut [Frame],
+    ne: usize,
+}
+
+impl ChunkVisitor for Unpack<'_> {
+    #[inline(always)]
+    fn visit(&mut self, start: usize, m: usize, poses: &ChunkPoses<'_>) {
+        let ne = self.ne;
+        let o = &mut self.out[start * ne..(start + m) * ne];
+        for k in 0..ne {
+            let pose = poses.get(k);
+            for l in 0..m {
+                o[l * ne + k] = pose.lane(l);
+            }
         }
     }
 }
@@ -608,42 +791,48 @@ impl ChunkPoses<'_> {
     }
 }
 
+/// The chunk's joint values joint-major: `qt[j][l]` is joint `j` of lane `l` (lanes `m..`
+/// repeat lane 0, so stay finite).
+#[inline(always)]
+fn transpose(chunk: &[f64], dof: usize, m: usize, qt: &mut [L]) {
+    let row = |l: usize| {
+        if l < m {
+            &chunk[l * dof..][..dof]
+        } else {
+            &chunk[..dof]
+        }
+    };
+    let rows = [row(0), row(1), row(2), row(3)];
+    for ((((t, &a), &b), &c), &d) in qt
+        .iter_mut()
+        .zip(rows[0])
+        .zip(rows[1])
+        .zip(rows[2])
+        .zip(rows[3])
+    {
+        *t = [a, b, c, d];
+    }
+}
+
 /// Phase 1 of a chunk: `cos θ`, `sin θ` of every revolute joint and `d` of every prismatic
-/// joint, for `m` joint vectors (lanes `m..` repeat lane 0's value, so stay finite). These
-/// are independent of each other and of the frames, so they pipeline well.
+/// joint, from the joint-major values `qt`. These are independent of each other and of the
+/// frames, so they pipeline well.
 #[inline(always)]
 fn joint_lanes(
     revolute: &[(usize, usize, f64)],
     prismatic: &[(usize, usize, f64)],
-    qs: &[f64],
-    dof: usize,
-    m: usize,
+    qt: &[L],
     joints: &mut [JointLanes],
 ) {
-    let gather = |j: usize, offset: f64| {
-        let mut q = [qs[j]; LANES];
-        if m == LANES {
-            for l in 1..LANES {
-                q[l] = qs[l * dof + j];
-            }
-        } else {
-            for l in 1..m {
-                q[l] = qs[l * dof + j];
-            }
-        }
-        for ql in q.iter_mut() {
-            *ql += offset;
-        }
-        q
-    };
+    let lanes = |j: usize, offset: f64| qt[j].map(|q| q + offset);
     for &(seg, j, theta) in revolute {
-        let (s, c) = sin_cos_lanes(&gather(j, theta));
+        let (s, c) = sin_cos_lanes(&lanes(j, theta));
         let jl = &mut joints[seg];
         jl.s = s;
         jl.c = c;
     }
     for &(seg, j, d) in prismatic {
-        joints[seg].d = gather(j, d);
+        joints[seg].d = lanes(j, d);
     }
 }
 
@@ -669,6 +858,68 @@ fn chain(steps: &[Step], joints: &[JointLanes], base: &PoseLanes, frames: &mut [
             joint_and_post(&mut cur, &jl.part(o), st.with_d, &st.post);
             if st.keep {
                 frames[i].set_rows(o, &cur);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robots;
+
+    /// The dispatched path (AVX2 where the CPU has it) and the portable path give the same
+    /// bits on every built-in robot, for batch sizes that are and are not multiples of
+    /// [`LANES`].
+    #[test]
+    fn dispatched_and_portable_paths_agree_bit_for_bit() {
+        if !has_avx2() {
+            eprintln!("this CPU has no AVX2: only the portable path runs");
+        }
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/urdf/");
+        let mut all: Vec<(String, Robot)> = robots::builtin_names()
+            .into_iter()
+            .map(|n| (n.to_string(), robots::builtin(n).expect("built-in robot")))
+            .collect();
+        for (file, tip) in [("ur5.urdf", "tool0"), ("panda7.urdf", "flange")] {
+            let robot = crate::urdf::from_file(format!("{dir}{file}"), "base_link", &[tip])
+                .expect("shipped URDF");
+            all.push((file.to_string(), robot));
+        }
+        for (name, robot) in &all {
+            let dof = robot.dof();
+            let ne = robot.end_effectors().len();
+            for n in [1usize, 3, 4, 9] {
+                // Angles across several turns, quadrant boundaries and signed zeros.
+                let qs: Vec<f64> = (0..n * dof)
+                    .map(|i| match i % 7 {
+                        0 => -0.0,
+                        1 => std::f64::consts::FRAC_PI_2 * (i % 5) as f64,
+                        _ => ((i * 7919) % 1000) as f64 / 1000.0 * 40.0 - 20.0,
+                    })
+                    .collect();
+                let mut batch = BatchFk::new(robot);
+                let mut fast = vec![Frame::IDENTITY; n * ne];
+                batch.eval(robot, &qs, &mut fast);
+                let mut lanes = vec![Frame::IDENTITY; n * ne];
+                batch.eval_lanes(robot, &qs, |start, m, poses| {
+                    for k in 0..ne {
+                        for l in 0..m {
+                            lanes[(start + l) * ne + k] = poses.get(k).lane(l);
+                        }
+                    }
+                });
+                let mut portable = vec![Frame::IDENTITY; n * ne];
+                let mut unpack = Unpack {
+                    out: &mut portable,
+                    ne,
+                };
+                batch.chunks(&qs, &mut unpack, BatchFk::chunk);
+                let bits = |f: &Frame| [f.x, f.y, f.z, f.p].map(|v| v.map(f64::to_bits));
+                for ((a, b), c) in fast.iter().zip(&lanes).zip(&portable) {
+                    assert_eq!(bits(a), bits(c), "{name}, n = {n}: eval");
+                    assert_eq!(bits(b), bits(c), "{name}, n = {n}: eval_lanes");
+                }
             }
         }
     }

@@ -8,7 +8,11 @@
 use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 /// A rigid transform: rotation columns `x`, `y`, `z` and translation `p`.
+///
+/// `repr(C)`: twelve `f64` in field order, no padding (the batch FK kernel stores whole
+/// vector registers into it).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
 pub struct Frame {
     /// First rotation column (image of the x axis).
     pub x: [f64; 3],

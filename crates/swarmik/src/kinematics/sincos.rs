@@ -16,15 +16,15 @@
 // several arrays in step, which is what the vectoriser needs to see.
 #![allow(clippy::excessive_precision, clippy::needless_range_loop)]
 
-const FRAC_2_PI: f64 = std::f64::consts::FRAC_2_PI;
+pub(crate) const FRAC_2_PI: f64 = std::f64::consts::FRAC_2_PI;
 // π/2 split into a 33-bit head and a tail (fdlibm's pio2_1, pio2_1t).
-const PIO2_HI: f64 = 1.570_796_326_734_125_614_17;
-const PIO2_LO: f64 = 6.077_100_506_506_192_249_32e-11;
+pub(crate) const PIO2_HI: f64 = 1.570_796_326_734_125_614_17;
+pub(crate) const PIO2_LO: f64 = 6.077_100_506_506_192_249_32e-11;
 /// `1.5·2⁵²`: adding it rounds to an integer (ties to even) for |y| < 2⁵¹ and leaves that
 /// integer in the low mantissa bits.
-const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
+pub(crate) const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
-const S: [f64; 6] = [
+pub(crate) const S: [f64; 6] = [
     1.589_623_015_765_465_680_60e-10,
     -2.505_074_776_285_780_728_66e-8,
     2.755_731_362_138_572_452_13e-6,
@@ -32,7 +32,7 @@ const S: [f64; 6] = [
     8.333_333_333_322_118_588_78e-3,
     -1.666_666_666_666_663_072_95e-1,
 ];
-const C: [f64; 6] = [
+pub(crate) const C: [f64; 6] = [
     -1.135_853_652_138_768_173_00e-11,
     2.087_570_084_197_473_167_78e-9,
     -2.755_731_417_929_673_881_12e-7,
