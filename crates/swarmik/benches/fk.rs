@@ -23,7 +23,7 @@ use nalgebra::Matrix4;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Duration;
-use swarmik::kinematics::{BatchFk, FixedTransform, FkWorkspace, Motion};
+use swarmik::kinematics::{BatchFk, BatchKernel, FixedTransform, FkWorkspace, Motion};
 use swarmik::{robots, Frame, Robot};
 
 /// One DH row of the naive chain, read from the model.
@@ -170,6 +170,25 @@ fn bench_robot<M: Measurement>(c: &mut Criterion<M>, name: &str, on_cpu: bool) {
         group.bench_with_input(BenchmarkId::new("batch", n), &n, |b, _| {
             b.iter(|| batch.eval(&robot, black_box(q), &mut out[..n * ne]))
         });
+        // The same poses through `eval_lanes`, read in place (as the swarm's fitness does).
+        group.bench_with_input(BenchmarkId::new("batch_lanes", n), &n, |b, _| {
+            b.iter(|| {
+                let mut acc = 0.0;
+                batch.eval_lanes(&robot, black_box(q), |_, _, poses| {
+                    for k in 0..poses.len() {
+                        acc += poses.get(k).p[0][0];
+                    }
+                });
+                acc
+            })
+        });
+        if batch.kernel_name() != "portable" {
+            let mut portable = BatchFk::new(&robot);
+            portable.set_kernel(BatchKernel::Portable);
+            group.bench_with_input(BenchmarkId::new("batch_portable", n), &n, |b, _| {
+                b.iter(|| portable.eval(&robot, black_box(q), &mut out[..n * ne]))
+            });
+        }
         group.bench_with_input(BenchmarkId::new("fk_into_loop", n), &n, |b, _| {
             b.iter(|| {
                 for (i, qi) in black_box(q).chunks_exact(dof).enumerate() {
@@ -190,6 +209,8 @@ fn bench_robot<M: Measurement>(c: &mut Criterion<M>, name: &str, on_cpu: bool) {
 }
 
 fn fk_benches<M: Measurement>(c: &mut Criterion<M>, on_cpu: bool) {
+    let kernel = BatchFk::new(&robots::builtin("scara4").expect("built-in robot")).kernel_name();
+    eprintln!("BatchFk kernel on this CPU: {kernel}");
     bench_robot(c, "articulated6_big", on_cpu);
     bench_robot(c, "dual_arm17", on_cpu);
 }

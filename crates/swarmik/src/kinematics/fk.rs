@@ -477,6 +477,19 @@ pub struct BatchFk {
     base: PoseLanes,
     dof: usize,
     n_segments: usize,
+    /// Whether to run the AVX2 kernel (true only if the CPU has AVX2).
+    avx2: bool,
+}
+
+/// Which implementation of the chunk kernel a [`BatchFk`] runs. Both perform the same
+/// IEEE-754 operations in the same order, so they give the same bits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BatchKernel {
+    /// The widest vector instructions this CPU has: AVX2 where available (detected at run
+    /// time), else the portable kernel. The default.
+    Auto,
+    /// The portable kernel: the baseline instructions of the target (SSE2 on x86-64).
+    Portable,
 }
 
 impl BatchFk {
@@ -550,6 +563,22 @@ impl BatchFk {
             base,
             dof: robot.dof(),
             n_segments: n,
+            avx2: has_avx2(),
+        }
+    }
+
+    /// Chooses the chunk kernel (default [`BatchKernel::Auto`]); the results are the same
+    /// bits either way, so this matters only for speed comparisons.
+    pub fn set_kernel(&mut self, kernel: BatchKernel) {
+        self.avx2 = kernel == BatchKernel::Auto && has_avx2();
+    }
+
+    /// The name of the chunk kernel in use: `"avx2"` or `"portable"`.
+    pub fn kernel_name(&self) -> &'static str {
+        if self.avx2 {
+            "avx2"
+        } else {
+            "portable"
         }
     }
 
@@ -562,7 +591,7 @@ impl BatchFk {
         let n = qs.len() / self.dof.max(1);
         assert!(out.len() >= n * ne, "BatchFk::eval: output too short");
         self.check_robot(robot);
-        if has_avx2() {
+        if self.avx2 {
             self.eval_avx2_checked(qs, out);
         } else {
             self.chunks(qs, &mut Unpack { out, ne }, Self::chunk);
@@ -575,8 +604,9 @@ impl BatchFk {
         #[cfg(target_arch = "x86_64")]
         {
             debug_assert!(has_avx2());
-            // SAFETY: only called when `has_avx2()` is true, so the CPU executes every
-            // instruction `eval_avx2` may contain.
+            // SAFETY: only called when `self.avx2` is true, which `new` and `set_kernel`
+            // allow only if `has_avx2()`, so the CPU executes every instruction
+            // `eval_avx2` may contain.
             unsafe { self.eval_avx2(qs, out) }
         }
         #[cfg(not(target_arch = "x86_64"))]
@@ -642,7 +672,7 @@ impl BatchFk {
     /// same bits; only the register width and the instruction encoding differ.
     fn run<V: ChunkVisitor>(&mut self, robot: &Robot, qs: &[f64], visit: &mut V) {
         self.check_robot(robot);
-        if has_avx2() {
+        if self.avx2 {
             self.chunks_avx2_checked(qs, visit);
         } else {
             self.chunks(qs, visit, Self::chunk);
@@ -680,8 +710,9 @@ impl BatchFk {
         #[cfg(target_arch = "x86_64")]
         {
             debug_assert!(has_avx2());
-            // SAFETY: only called when `has_avx2()` is true, so the CPU executes every
-            // instruction `chunks_avx2` may contain.
+            // SAFETY: only called when `self.avx2` is true, which `new` and `set_kernel`
+            // allow only if `has_avx2()`, so the CPU executes every instruction
+            // `chunks_avx2` may contain.
             unsafe { self.chunks_avx2(qs, visit) }
         }
         #[cfg(not(target_arch = "x86_64"))]
@@ -898,7 +929,12 @@ mod tests {
                         _ => ((i * 7919) % 1000) as f64 / 1000.0 * 40.0 - 20.0,
                     })
                     .collect();
+                let bits = |f: &Frame| [f.x, f.y, f.z, f.p].map(|v| v.map(f64::to_bits));
                 let mut batch = BatchFk::new(robot);
+                assert_eq!(
+                    batch.kernel_name(),
+                    if has_avx2() { "avx2" } else { "portable" }
+                );
                 let mut fast = vec![Frame::IDENTITY; n * ne];
                 batch.eval(robot, &qs, &mut fast);
                 let mut lanes = vec![Frame::IDENTITY; n * ne];
@@ -915,7 +951,14 @@ mod tests {
                     ne,
                 };
                 batch.chunks(&qs, &mut unpack, BatchFk::chunk);
-                let bits = |f: &Frame| [f.x, f.y, f.z, f.p].map(|v| v.map(f64::to_bits));
+                let mut chosen = BatchFk::new(robot);
+                chosen.set_kernel(BatchKernel::Portable);
+                assert_eq!(chosen.kernel_name(), "portable");
+                let mut public = vec![Frame::IDENTITY; n * ne];
+                chosen.eval(robot, &qs, &mut public);
+                for (a, c) in public.iter().zip(&portable) {
+                    assert_eq!(bits(a), bits(c), "{name}, n = {n}: BatchKernel::Portable");
+                }
                 for ((a, b), c) in fast.iter().zip(&lanes).zip(&portable) {
                     assert_eq!(bits(a), bits(c), "{name}, n = {n}: eval");
                     assert_eq!(bits(b), bits(c), "{name}, n = {n}: eval_lanes");

@@ -10,7 +10,7 @@ pub mod pose_error;
 pub mod robot;
 pub mod sincos;
 
-pub use fk::{BatchFk, ChunkPoses, FkWorkspace, Lanes, PoseLanes, LANES};
+pub use fk::{BatchFk, BatchKernel, ChunkPoses, FkWorkspace, Lanes, PoseLanes, LANES};
 pub use frame::Frame;
 pub use joint::{Joint, JointKind};
 pub use pose_error::{orientation_error, pose_errors, rotation_error_vector};
