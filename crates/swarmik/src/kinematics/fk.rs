@@ -453,7 +453,9 @@ struct JointPart<const N: usize> {
 /// angle, then runs the chain one frame row at a time, each segment one straight-line body
 /// chosen at construction for its kind of link. It performs the floating-point operations
 /// of [`Robot::fk_into`] (minus products with exact zeros and ones), so both give the same
-/// values.
+/// values. On x86-64 CPUs with AVX2 (detected at run time) the chunks run in a kernel
+/// written with AVX2 intrinsics, which gives the same bits as the portable one
+/// ([`BatchKernel`]).
 #[derive(Debug, Clone)]
 pub struct BatchFk {
     /// Lane frames of the segments marked `keep`.
