@@ -15,6 +15,7 @@
 //! ```
 
 pub mod bench_ik;
+mod cpu;
 pub mod error;
 pub mod goal;
 pub mod kinematics;

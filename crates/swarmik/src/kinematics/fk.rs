@@ -12,6 +12,8 @@ use nalgebra::DMatrix;
 #[cfg(target_arch = "x86_64")]
 mod avx2;
 
+use crate::cpu::has_avx2;
+
 impl Robot {
     /// Poses of every end-effector (in [`Robot::end_effectors`] order) for joint vector `q`.
     ///
@@ -744,19 +746,6 @@ impl BatchFk {
                 *pose = self.frames[*seg].compose(t);
             }
         }
-    }
-}
-
-/// Whether the CPU has AVX2 (cached by the standard library after the first query).
-#[inline(always)]
-fn has_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
     }
 }
 

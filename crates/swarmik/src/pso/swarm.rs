@@ -365,34 +365,14 @@ impl<'a, O: Objective> Run<'a, O> {
             .zip(self.v.chunks_exact_mut(d))
             .zip(self.pbest.chunks_exact(d))
             .zip(self.draws.chunks_exact(2 * d));
+        let bounds = Bounds {
+            gbest: &self.gbest,
+            vmax: &self.vmax,
+            slo: &self.slo,
+            shi: &self.shi,
+        };
         for (((x, v), p), r) in rows {
-            let coords = x
-                .iter_mut()
-                .zip(v.iter_mut())
-                .zip(p)
-                .zip(&self.gbest)
-                .zip(&self.vmax)
-                .zip(self.slo.iter().zip(&self.shi))
-                .zip(r.chunks_exact(2));
-            for ((((((xj, vj), &pj), &gj), &vmax), (&lo, &hi)), r) in coords {
-                let (r1, r2) = (unit_f64(r[0]), unit_f64(r[1]));
-                let vn = w * *vj + c1 * r1 * (pj - *xj) + c2 * r2 * (gj - *xj);
-                // max/min rather than clamp: a NaN velocity becomes ±v_max instead of panicking.
-                let vn = vn.max(-vmax).min(vmax);
-                let xn = *xj + vn;
-                let (below, above) = (xn < lo, xn > hi);
-                let (xe, ve) = if REFLECT {
-                    let xr = if below { 2.0 * lo - xn } else { 2.0 * hi - xn };
-                    (xr.max(lo).min(hi), -vn)
-                } else {
-                    (if below { lo } else { hi }, vn * -0.5)
-                };
-                let out = below | above;
-                let xn = if out { xe } else { xn };
-                // A NaN position (only from a NaN velocity) goes back into the box.
-                *xj = if xn.is_nan() { lo } else { xn };
-                *vj = if out { ve } else { vn };
-            }
+            bounds.move_particle::<REFLECT>(x, v, p, r, [w, c1, c2]);
         }
     }
 
@@ -617,6 +597,58 @@ impl<'a, O: Objective> Run<'a, O> {
     }
 }
 
+/// What the clamp and reflect moves of one step share: the global best, the velocity clamp
+/// and the search box, one value per dimension.
+struct Bounds<'a> {
+    gbest: &'a [f64],
+    vmax: &'a [f64],
+    slo: &'a [f64],
+    shi: &'a [f64],
+}
+
+impl Bounds<'_> {
+    /// The clamp (`REFLECT = false`) or reflect move of one particle: position `x`,
+    /// velocity `v`, personal best `p`, and its `2·d` random words `r` (`r1, r2` of each
+    /// coordinate in turn); `wc = [w, c1, c2]`. A plain indexed loop over slices of one
+    /// length (no bounds checks left), which measured faster than a chain of zipped
+    /// iterators.
+    #[inline(always)]
+    fn move_particle<const REFLECT: bool>(
+        &self,
+        x: &mut [f64],
+        v: &mut [f64],
+        p: &[f64],
+        r: &[u64],
+        [w, c1, c2]: [f64; 3],
+    ) {
+        let d = x.len();
+        let (v, p, r) = (&mut v[..d], &p[..d], &r[..2 * d]);
+        let (gbest, vmax) = (&self.gbest[..d], &self.vmax[..d]);
+        let (slo, shi) = (&self.slo[..d], &self.shi[..d]);
+        for j in 0..d {
+            let (r1, r2) = (unit_f64(r[2 * j]), unit_f64(r[2 * j + 1]));
+            let (xj, vj, pj, gj) = (x[j], v[j], p[j], gbest[j]);
+            let (vm, lo, hi) = (vmax[j], slo[j], shi[j]);
+            let vn = w * vj + c1 * r1 * (pj - xj) + c2 * r2 * (gj - xj);
+            // max/min rather than clamp: a NaN velocity becomes ±v_max instead of panicking.
+            let vn = vn.max(-vm).min(vm);
+            let xn = xj + vn;
+            let (below, above) = (xn < lo, xn > hi);
+            let (xe, ve) = if REFLECT {
+                let xr = if below { 2.0 * lo - xn } else { 2.0 * hi - xn };
+                (xr.max(lo).min(hi), -vn)
+            } else {
+                (if below { lo } else { hi }, vn * -0.5)
+            };
+            let out = below | above;
+            let xn = if out { xe } else { xn };
+            // A NaN position (only from a NaN velocity) goes back into the box.
+            x[j] = if xn.is_nan() { lo } else { xn };
+            v[j] = if out { ve } else { vn };
+        }
+    }
+}
+
 /// A word as `rng.random::<f64>()` turns it into a number in `[0, 1)` (the top 53 bits).
 #[inline(always)]
 fn unit_f64(word: u64) -> f64 {
@@ -651,4 +683,37 @@ fn inside(x: &[f64], lo: &[f64], hi: &[f64]) -> bool {
     x.iter()
         .zip(lo.iter().zip(hi))
         .all(|(x, (l, h))| l <= x && x <= h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `unit_f64` gives the numbers `rng.random::<f64>()` gives for the same words (so the
+    /// buffered move draws what one draw at a time would), and `(word >> 11) · 2⁻⁵³` at the
+    /// edges.
+    #[test]
+    fn unit_f64_is_rands_conversion() {
+        let mut words = ChaCha8Rng::seed_from_u64(11);
+        let mut floats = words.clone();
+        for _ in 0..10_000 {
+            let w: u64 = words.random();
+            let f: f64 = floats.random();
+            assert_eq!(unit_f64(w).to_bits(), f.to_bits(), "word {w:#x}");
+        }
+        let edges = [
+            0,
+            1 << 11,
+            (1 << 11) - 1,
+            1 << 43,
+            (1 << 43) - 1,
+            u64::MAX,
+            1 << 63,
+        ];
+        for w in edges {
+            let plain = (w >> 11) as f64 / (1u64 << 53) as f64;
+            assert_eq!(unit_f64(w).to_bits(), plain.to_bits(), "word {w:#x}");
+        }
+        assert!(unit_f64(u64::MAX) < 1.0);
+    }
 }
