@@ -1,9 +1,11 @@
 //! CPU feature detection for the kernels chosen at run time.
 //!
-//! swarmik is built for baseline x86-64. A hot loop may also exist written for AVX2 (today
-//! the batch FK's chunk kernel, `kinematics/fk/avx2.rs`), chosen when the CPU has it; such a
-//! pair performs the same IEEE-754 operations in the same order (Rust never fuses a
-//! multiply and an add on its own), so the results are the same bits whichever runs.
+//! swarmik is built for baseline x86-64. A hot loop may also exist compiled for a wider
+//! instruction set, chosen when the CPU has it: the batch FK's chunk kernel, written for AVX2
+//! (`kinematics/fk/avx2.rs`), and the swarm's clamp/reflect move, the portable loop compiled
+//! for AVX-512 (`pso/swarm.rs`). Each pair performs the same IEEE-754 operations in the same
+//! order (Rust never fuses a multiply and an add on its own), so the results are the same bits
+//! whichever runs; a unit test beside each checks it.
 
 /// Whether the CPU has AVX2 (cached by the standard library after the first query); always
 /// `false` off x86-64.
@@ -12,6 +14,22 @@ pub(crate) fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Whether the CPU has AVX-512 F, DQ and VL (the set the swarm's move is compiled for);
+/// always `false` off x86-64.
+#[inline(always)]
+pub(crate) fn has_avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512dq")
+            && std::arch::is_x86_feature_detected!("avx512vl")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {

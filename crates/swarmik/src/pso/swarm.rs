@@ -257,6 +257,9 @@ struct Run<'a, O: Objective> {
     scratch: Vec<f64>,
     /// The `2·n·d` random words of one buffered move.
     draws: Vec<u64>,
+    /// The per-dimension values of the buffered move repeated once per particle, so that
+    /// the move runs as one loop over all `n·d` coordinates.
+    tiles: Tiles,
     centroid: Vec<f64>,
     order: Vec<usize>,
     stagnation: StagnationDetector,
@@ -280,9 +283,10 @@ impl<'a, O: Objective> Run<'a, O> {
             BoundaryMode::Resample => (Edge::Resample, None, 0.0),
             BoundaryMode::Penalty { penalty, widen } => (Edge::Clamp, Some(penalty), widen),
         };
-        let slo = lo.iter().zip(&range).map(|(l, r)| l - widen * r).collect();
-        let shi = hi.iter().zip(&range).map(|(h, r)| h + widen * r).collect();
-        let vmax = range.iter().map(|r| cfg.velocity_clamp * r).collect();
+        let slo: Vec<f64> = lo.iter().zip(&range).map(|(l, r)| l - widen * r).collect();
+        let shi: Vec<f64> = hi.iter().zip(&range).map(|(h, r)| h + widen * r).collect();
+        let vmax: Vec<f64> = range.iter().map(|r| cfg.velocity_clamp * r).collect();
+        let tiles = Tiles::new(n, &vmax, &slo, &shi);
         let diagonal = range.iter().map(|r| r * r).sum::<f64>().sqrt();
         Self {
             cfg,
@@ -310,6 +314,7 @@ impl<'a, O: Objective> Run<'a, O> {
             owner: None,
             scratch: vec![0.0; d],
             draws: vec![0; 2 * n * d],
+            tiles,
             centroid: vec![0.0; d],
             order: (0..n).collect(),
             stagnation: StagnationDetector::new(),
@@ -353,27 +358,27 @@ impl<'a, O: Objective> Run<'a, O> {
 
     /// The move for the clamp (`REFLECT = false`) and reflect edges. Their edge handling
     /// draws no random number, so every `r1, r2` of the step is drawn up front in one bulk
-    /// fill — the same numbers in the same order as one draw at a time — and the loop
-    /// handles the edges with selects instead of branches (particles cross the edges too
-    /// irregularly for branch prediction).
+    /// fill — the same numbers in the same order as one draw at a time — and the move is one
+    /// loop over all `n·d` coordinates (the per-dimension values tiled per particle), with
+    /// selects instead of branches (particles cross the edges too irregularly for branch
+    /// prediction).
     fn move_buffered<const REFLECT: bool>(&mut self, w: f64, c1: f64, c2: f64) {
-        let d = self.d;
         self.rng.fill(&mut self.draws[..]);
-        let rows = self
-            .x
-            .chunks_exact_mut(d)
-            .zip(self.v.chunks_exact_mut(d))
-            .zip(self.pbest.chunks_exact(d))
-            .zip(self.draws.chunks_exact(2 * d));
-        let bounds = Bounds {
-            gbest: &self.gbest,
-            vmax: &self.vmax,
-            slo: &self.slo,
-            shi: &self.shi,
+        self.tiles.set_gbest(&self.gbest);
+        let t = &self.tiles;
+        let flat = Flat {
+            gbest: &t.gbest,
+            vmax: &t.vmax,
+            slo: &t.slo,
+            shi: &t.shi,
         };
-        for (((x, v), p), r) in rows {
-            bounds.move_particle::<REFLECT>(x, v, p, r, [w, c1, c2]);
-        }
+        flat.move_all::<REFLECT>(
+            &mut self.x,
+            &mut self.v,
+            &self.pbest,
+            &self.draws,
+            [w, c1, c2],
+        );
     }
 
     /// The move for the re-sampling edge, whose re-draws interleave with `r1, r2`.
@@ -597,23 +602,86 @@ impl<'a, O: Objective> Run<'a, O> {
     }
 }
 
-/// What the clamp and reflect moves of one step share: the global best, the velocity clamp
-/// and the search box, one value per dimension.
-struct Bounds<'a> {
+/// The per-dimension values of the clamp and reflect moves, each repeated once per particle
+/// (`n·d`, point-major like the positions). Only the global best changes during a run.
+struct Tiles {
+    gbest: Vec<f64>,
+    vmax: Vec<f64>,
+    slo: Vec<f64>,
+    shi: Vec<f64>,
+}
+
+impl Tiles {
+    fn new(n: usize, vmax: &[f64], slo: &[f64], shi: &[f64]) -> Self {
+        let tile = |v: &[f64]| v.repeat(n);
+        Self {
+            gbest: vec![0.0; n * vmax.len()],
+            vmax: tile(vmax),
+            slo: tile(slo),
+            shi: tile(shi),
+        }
+    }
+
+    /// Repeats the current global best once per particle.
+    fn set_gbest(&mut self, gbest: &[f64]) {
+        for row in self.gbest.chunks_exact_mut(gbest.len()) {
+            row.copy_from_slice(gbest);
+        }
+    }
+}
+
+/// The tiled values of one clamp or reflect move, each `n·d` long.
+struct Flat<'a> {
     gbest: &'a [f64],
     vmax: &'a [f64],
     slo: &'a [f64],
     shi: &'a [f64],
 }
 
-impl Bounds<'_> {
-    /// The clamp (`REFLECT = false`) or reflect move of one particle: position `x`,
-    /// velocity `v`, personal best `p`, and its `2·d` random words `r` (`r1, r2` of each
-    /// coordinate in turn); `wc = [w, c1, c2]`. A plain indexed loop over slices of one
-    /// length (no bounds checks left), which measured faster than a chain of zipped
-    /// iterators.
+impl Flat<'_> {
+    /// The clamp (`REFLECT = false`) or reflect move of every coordinate: positions `x`,
+    /// velocities `v`, personal bests `p` (all `n·d`, point-major) and the `2·n·d` random
+    /// words `r` (`r1, r2` of each coordinate in turn); `wc = [w, c1, c2]`. On a CPU with
+    /// AVX-512 (F, DQ, VL) the same loop runs compiled for it, eight coordinates at a time;
+    /// the compiler keeps every IEEE-754 operation as written (it never fuses a multiply and
+    /// an add), so both give the same bits.
+    fn move_all<const REFLECT: bool>(
+        &self,
+        x: &mut [f64],
+        v: &mut [f64],
+        p: &[f64],
+        r: &[u64],
+        wc: [f64; 3],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::cpu::has_avx512() {
+            // SAFETY: the CPU has the features `move_avx512` is compiled for.
+            #[allow(unsafe_code)]
+            unsafe {
+                self.move_avx512::<REFLECT>(x, v, p, r, wc)
+            };
+            return;
+        }
+        self.move_loop::<REFLECT>(x, v, p, r, wc);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+    fn move_avx512<const REFLECT: bool>(
+        &self,
+        x: &mut [f64],
+        v: &mut [f64],
+        p: &[f64],
+        r: &[u64],
+        wc: [f64; 3],
+    ) {
+        self.move_loop::<REFLECT>(x, v, p, r, wc);
+    }
+
+    /// The loop of [`Flat::move_all`]: plain indexed loads over slices of one length (no
+    /// bounds checks left), which the compiler vectorises.
     #[inline(always)]
-    fn move_particle<const REFLECT: bool>(
+    fn move_loop<const REFLECT: bool>(
         &self,
         x: &mut [f64],
         v: &mut [f64],
@@ -621,18 +689,18 @@ impl Bounds<'_> {
         r: &[u64],
         [w, c1, c2]: [f64; 3],
     ) {
-        let d = x.len();
-        let (v, p, r) = (&mut v[..d], &p[..d], &r[..2 * d]);
-        let (gbest, vmax) = (&self.gbest[..d], &self.vmax[..d]);
-        let (slo, shi) = (&self.slo[..d], &self.shi[..d]);
-        for j in 0..d {
-            let (r1, r2) = (unit_f64(r[2 * j]), unit_f64(r[2 * j + 1]));
-            let (xj, vj, pj, gj) = (x[j], v[j], p[j], gbest[j]);
-            let (vm, lo, hi) = (vmax[j], slo[j], shi[j]);
-            let vn = w * vj + c1 * r1 * (pj - xj) + c2 * r2 * (gj - xj);
+        let len = x.len();
+        let (v, p, r) = (&mut v[..len], &p[..len], &r[..2 * len]);
+        let (gbest, vmax) = (&self.gbest[..len], &self.vmax[..len]);
+        let (slo, shi) = (&self.slo[..len], &self.shi[..len]);
+        for k in 0..len {
+            let (r1, r2) = (unit_f64(r[2 * k]), unit_f64(r[2 * k + 1]));
+            let (xk, vk, pk, gk) = (x[k], v[k], p[k], gbest[k]);
+            let (vm, lo, hi) = (vmax[k], slo[k], shi[k]);
+            let vn = w * vk + c1 * r1 * (pk - xk) + c2 * r2 * (gk - xk);
             // max/min rather than clamp: a NaN velocity becomes ±v_max instead of panicking.
             let vn = vn.max(-vm).min(vm);
-            let xn = xj + vn;
+            let xn = xk + vn;
             let (below, above) = (xn < lo, xn > hi);
             let (xe, ve) = if REFLECT {
                 let xr = if below { 2.0 * lo - xn } else { 2.0 * hi - xn };
@@ -643,8 +711,8 @@ impl Bounds<'_> {
             let out = below | above;
             let xn = if out { xe } else { xn };
             // A NaN position (only from a NaN velocity) goes back into the box.
-            x[j] = if xn.is_nan() { lo } else { xn };
-            v[j] = if out { ve } else { vn };
+            x[k] = if xn.is_nan() { lo } else { xn };
+            v[k] = if out { ve } else { vn };
         }
     }
 }
@@ -715,5 +783,67 @@ mod tests {
             assert_eq!(unit_f64(w).to_bits(), plain.to_bits(), "word {w:#x}");
         }
         assert!(unit_f64(u64::MAX) < 1.0);
+    }
+
+    /// The move compiled for AVX-512 (when this CPU has it) gives the bits of the portable
+    /// loop, for both edges, on coordinates inside, across and far outside the box, with NaN
+    /// velocities, and for lengths that leave every remainder of the 8-wide loop.
+    #[test]
+    fn move_kernels_agree_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for len in [1usize, 6, 7, 8, 9, 17, 240, 241] {
+            let d = 1 + len % 7;
+            let n = len.div_ceil(d);
+            let len = n * d;
+            let lo: Vec<f64> = (0..d).map(|j| -1.0 - j as f64).collect();
+            let hi: Vec<f64> = (0..d).map(|j| 0.5 + j as f64).collect();
+            let vmax: Vec<f64> = (0..d).map(|j| 0.2 * (hi[j] - lo[j])).collect();
+            let mut tiles = Tiles::new(n, &vmax, &lo, &hi);
+            let gbest: Vec<f64> = (0..d).map(|j| lo[j] + 0.3 * (hi[j] - lo[j])).collect();
+            tiles.set_gbest(&gbest);
+            let flat = Flat {
+                gbest: &tiles.gbest,
+                vmax: &tiles.vmax,
+                slo: &tiles.slo,
+                shi: &tiles.shi,
+            };
+            let mut x: Vec<f64> = (0..len).map(|_| 6.0 * rng.random::<f64>() - 3.0).collect();
+            let mut v: Vec<f64> = (0..len).map(|_| 4.0 * rng.random::<f64>() - 2.0).collect();
+            let p: Vec<f64> = (0..len).map(|_| 6.0 * rng.random::<f64>() - 3.0).collect();
+            let r: Vec<u64> = (0..2 * len).map(|_| rng.random()).collect();
+            v[0] = f64::NAN;
+            if len > 3 {
+                x[3] = 1e300;
+                v[2] = -0.0;
+            }
+            for reflect in [false, true] {
+                let wc = [0.7, 1.5, 1.5];
+                let (mut xa, mut va) = (x.clone(), v.clone());
+                let (mut xb, mut vb) = (x.clone(), v.clone());
+                if reflect {
+                    flat.move_loop::<true>(&mut xa, &mut va, &p, &r, wc);
+                    flat.move_all::<true>(&mut xb, &mut vb, &p, &r, wc);
+                } else {
+                    flat.move_loop::<false>(&mut xa, &mut va, &p, &r, wc);
+                    flat.move_all::<false>(&mut xb, &mut vb, &p, &r, wc);
+                }
+                let bits = |a: &[f64]| a.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&xa),
+                    bits(&xb),
+                    "positions, len {len}, reflect {reflect}"
+                );
+                assert_eq!(
+                    bits(&va),
+                    bits(&vb),
+                    "velocities, len {len}, reflect {reflect}"
+                );
+                let inside = xa
+                    .iter()
+                    .enumerate()
+                    .all(|(k, x)| lo[k % d] <= *x && *x <= hi[k % d]);
+                assert!(inside, "every position ends in the box, len {len}");
+            }
+        }
     }
 }
