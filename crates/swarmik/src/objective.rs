@@ -9,9 +9,10 @@
 
 use crate::error::{Error, Result};
 use crate::goal::{Goal, GoalMode};
+use crate::kinematics::atan2::atan2;
 use crate::kinematics::{
-    pose_errors, rotation_error_vector, BatchFk, FkWorkspace, Frame, Lanes, LengthUnit, PoseLanes,
-    Robot, LANES,
+    pose_errors, rotation_error_vector, BatchFk, ChunkPoses, FkWorkspace, Frame, Lanes, LengthUnit,
+    PoseLanes, Robot, LANES,
 };
 use crate::pso::Objective;
 use serde::{Deserialize, Serialize};
@@ -179,6 +180,41 @@ impl<'a> PoseObjective<'a> {
         f
     }
 
+    /// The fitness of each lane of one batch-FK chunk, `Σ_ee e_p + λ·e_R`, over every lane
+    /// (the padding lanes of a short chunk too, so that the loops vectorise). Compiling it
+    /// for AVX2 as well (chosen at run time) measured no faster, so it is not.
+    // Lane loops index several arrays in step, which is what the vectoriser needs to see.
+    #[allow(clippy::needless_range_loop)]
+    #[inline]
+    fn chunk_fitness_lanes(&self, poses: &ChunkPoses<'_>) -> Lanes {
+        let mut f = [0.0; LANES];
+        for (k, (t, on)) in self
+            .goal
+            .targets
+            .iter()
+            .zip(&self.orientation_on)
+            .enumerate()
+        {
+            let pose = poses.get(k);
+            let t = &t.pose;
+            for l in 0..LANES {
+                let dp = [
+                    pose.p[0][l] - t.p[0],
+                    pose.p[1][l] - t.p[1],
+                    pose.p[2][l] - t.p[2],
+                ];
+                f[l] += (dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]).sqrt();
+            }
+            if *on != 0.0 {
+                let (sin, cos) = rotation_sin_cos(pose, t);
+                for l in 0..LANES {
+                    f[l] += self.lambda * atan2(sin[l], cos[l]);
+                }
+            }
+        }
+        f
+    }
+
     /// Errors and success of joint vector `q` (checked independently by single FK).
     pub fn report(&self, ws: &mut PoseWorkspace, q: &[f64]) -> PoseReport {
         let ne = self.robot.end_effectors().len();
@@ -279,34 +315,11 @@ impl Objective for PoseObjective<'_> {
         }
     }
 
-    // Lane loops index several arrays in step, which is what the vectoriser needs to see.
-    #[allow(clippy::needless_range_loop)]
     fn evaluate(&self, ws: &mut PoseWorkspace, xs: &[f64], out: &mut [f64]) {
         // The fitness of `fitness_of`, computed on the batch FK's lanes directly (the same
         // operations in the same order, so the same bits, without unpacking into frames).
-        let targets = &self.goal.targets;
-        let on = &self.orientation_on;
-        let lambda = self.lambda;
         ws.batch.eval_lanes(self.robot, xs, |start, m, poses| {
-            let mut f = [0.0; LANES];
-            for (k, (t, on)) in targets.iter().zip(on).enumerate() {
-                let pose = poses.get(k);
-                let t = &t.pose;
-                for l in 0..LANES {
-                    let dp = [
-                        pose.p[0][l] - t.p[0],
-                        pose.p[1][l] - t.p[1],
-                        pose.p[2][l] - t.p[2],
-                    ];
-                    f[l] += (dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]).sqrt();
-                }
-                if *on != 0.0 {
-                    let (sin, cos) = rotation_sin_cos(pose, t);
-                    for l in 0..m {
-                        f[l] += lambda * sin[l].atan2(cos[l]);
-                    }
-                }
-            }
+            let f = self.chunk_fitness_lanes(poses);
             out[start..start + m].copy_from_slice(&f[..m]);
         });
     }

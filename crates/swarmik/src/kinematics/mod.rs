@@ -3,6 +3,7 @@
 //!
 //! Conventions are in `docs/kinematics.md`.
 
+pub mod atan2;
 pub mod fk;
 pub mod frame;
 pub mod joint;

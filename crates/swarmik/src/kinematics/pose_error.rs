@@ -3,7 +3,8 @@
 //! * position error `e_p = ‖p(q) − p*‖₂` (robot length unit);
 //! * orientation error `e_R = angle(R*ᵀ R(q)) ∈ [0, π]` (rad), computed as
 //!   `atan2(‖vee(M − Mᵀ)‖/2, (tr M − 1)/2)` with `M = R*ᵀR`, which stays accurate near 0 and
-//!   near π where a bare `acos` of the trace loses half the digits;
+//!   near π where a bare `acos` of the trace loses half the digits; the `atan2` is swarmik's
+//!   own (`atan2.rs`), so the error has the same bits on every platform;
 //! * fitness `f = Σ_ee w_p·e_p + λ·e_R` with λ in length per radian.
 
 use super::frame::Frame;
@@ -34,7 +35,7 @@ pub fn orientation_error(pose: &Frame, target: &Frame) -> f64 {
     let vz = m(1, 0) - m(0, 1);
     let sin = 0.5 * (vx * vx + vy * vy + vz * vz).sqrt();
     let cos = 0.5 * (tr - 1.0);
-    sin.atan2(cos)
+    super::atan2::atan2(sin, cos)
 }
 
 /// The rotation vector `ω` (axis × angle, base frame) that turns `pose`'s orientation into

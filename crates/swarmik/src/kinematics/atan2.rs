@@ -1,0 +1,197 @@
+//! A portable, branch-free `atan2` for the orientation error.
+//!
+//! The orientation error (`pose_error.rs`, spec §2) is the angle `atan2(sin, cos)` of the
+//! rotation between a pose and its target, and the swarm computes it once per end-effector
+//! per evaluation. The platform `libm`'s `atan2` is a call the vectoriser cannot see into,
+//! and its last bit depends on the platform (glibc alone picks a different variant on CPUs
+//! with and without FMA). This version uses only IEEE-754 `+ − × ÷`, comparisons and
+//! selects, so it gives the same bits on every platform and a loop over lanes vectorises.
+//!
+//! The octant reduction works on `a = |x|`, `b = |y|`, with one division:
+//!
+//! * `b ≤ tan(π/8)·a`: `u = b/a`, base angle 0;
+//! * `tan(π/8)·a < b < tan(3π/8)·a`: `u = (b − a)/(b + a)`, base π/4;
+//! * `b ≥ tan(3π/8)·a`: `u = −a/b`, base π/2;
+//!
+//! so that `|u| ≤ tan(π/8)` and `atan2(b, a) = base + atan(u)`, with `atan(u)` from Cephes'
+//! rational approximation `u + u·z·P(z)/Q(z)`, `z = u²`. Negative `x` maps the angle to
+//! `π − angle`, taken as base `π − base` and `atan(−u)`; each base angle carries a low-order
+//! part; the sign of `y` is copied onto the result. The error is within 2 ulp of the true value (tested against
+//! `f64::atan2`); the special values follow IEEE 754 / C99 (`atan2(±0, −0) = ±π`,
+//! `atan2(±∞, ±∞) = ±π/4, ±3π/4`), and NaN in either argument gives NaN.
+
+// The constants keep the digits they are published with (Cephes); lane loops index several
+// arrays in step, which is what the vectoriser needs to see.
+#![allow(clippy::excessive_precision, clippy::needless_range_loop)]
+
+/// tan(π/8) = √2 − 1 and tan(3π/8) = √2 + 1, the octant bounds.
+const TAN_PI_8: f64 = 0.414_213_562_373_095_048_80;
+const TAN_3PI_8: f64 = 2.414_213_562_373_095_048_80;
+/// The base angles 0, π/4, π/2, 3π/4 and π, each as the nearest double plus the rest.
+const PIO4_HI: f64 = std::f64::consts::FRAC_PI_4;
+const PIO4_LO: f64 = 3.061_616_997_868_383e-17;
+const PIO2_HI: f64 = std::f64::consts::FRAC_PI_2;
+const PIO2_LO: f64 = 6.123_233_995_736_766e-17;
+const PI3O4_HI: f64 = 2.356_194_490_192_345;
+const PI3O4_LO: f64 = 9.184_850_993_605_148e-17;
+const PI_HI: f64 = std::f64::consts::PI;
+const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
+
+/// Numerator and denominator of Cephes' `atan` on `|u| ≤ 0.66`.
+const P: [f64; 5] = [
+    -8.750_608_600_031_904_122_785e-1,
+    -1.615_753_718_733_365_076_637e1,
+    -7.500_855_792_314_704_667_340e1,
+    -1.228_866_684_490_136_173_410e2,
+    -6.485_021_904_942_025_371_773e1,
+];
+const Q: [f64; 5] = [
+    2.485_846_490_142_306_297_962e1,
+    1.650_270_098_316_988_542_046e2,
+    4.328_810_604_912_902_668_951e2,
+    4.853_903_996_359_136_964_868e2,
+    1.945_506_571_482_613_964_425e2,
+];
+
+/// `atan2(y, x)`: the angle of the point `(x, y)`, in `[−π, π]`.
+#[inline(always)]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    let (a, b) = (x.abs(), y.abs());
+    let low = b <= TAN_PI_8 * a;
+    let high = b >= TAN_3PI_8 * a;
+    // Both infinite: the middle octant with u = 0 gives π/4 exactly.
+    let both_inf = a == f64::INFINITY && b == f64::INFINITY;
+    let (num, den) = if low {
+        (b, a)
+    } else if high {
+        (-a, b)
+    } else {
+        (b - a, b + a)
+    };
+    // 0/0 (both zero) and ∞/∞ become 0; any other quotient is finite or NaN from NaN input.
+    let u = if den == 0.0 || both_inf {
+        0.0
+    } else {
+        num / den
+    };
+    // For negative x the angle is π − (base + atan u) = (π − base) + atan(−u): the bases
+    // become π, 3π/4 and π/2, and u changes sign (exactly: the approximation is odd).
+    let neg = x.is_sign_negative();
+    let (base_hi, base_lo) = match (low && !both_inf, high && !both_inf, neg) {
+        (true, _, false) => (0.0, 0.0),
+        (true, _, true) => (PI_HI, PI_LO),
+        (false, true, _) => (PIO2_HI, PIO2_LO),
+        (false, false, false) => (PIO4_HI, PIO4_LO),
+        (false, false, true) => (PI3O4_HI, PI3O4_LO),
+    };
+    let u = if neg { -u } else { u };
+    let z = u * u;
+    let p = (((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4];
+    let q = ((((z + Q[0]) * z + Q[1]) * z + Q[2]) * z + Q[3]) * z + Q[4];
+    let t = base_hi + (u + (u * z * p / q + base_lo));
+    let t = if x.is_nan() || y.is_nan() {
+        f64::NAN
+    } else {
+        t
+    };
+    t.copysign(y)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+    /// Distance in units in the last place (of the reference).
+    fn ulp_diff(a: f64, b: f64) -> f64 {
+        let ulp = f64::from_bits(b.abs().to_bits() + 1) - b.abs();
+        (a - b).abs() / ulp
+    }
+
+    #[test]
+    fn matches_libm_to_2_ulp() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut worst = 0.0f64;
+        let mut differ = [0usize; 3];
+        for i in 0..2_000_000 {
+            // Uniform in the square, then points spread over many magnitudes, then the
+            // orientation error's own arguments (sin ≥ 0, cos of an angle in [0, π]).
+            let (y, x) = match i % 3 {
+                0 => (
+                    2.0 * rng.random::<f64>() - 1.0,
+                    2.0 * rng.random::<f64>() - 1.0,
+                ),
+                1 => {
+                    let e = |r: &mut rand_chacha::ChaCha8Rng| {
+                        let s = if r.random::<bool>() { 1.0 } else { -1.0 };
+                        s * 10f64.powf(60.0 * r.random::<f64>() - 30.0)
+                    };
+                    (e(&mut rng), e(&mut rng))
+                }
+                _ => {
+                    let angle = PI * rng.random::<f64>().powi(4);
+                    (angle.sin().abs(), angle.cos())
+                }
+            };
+            let (got, want) = (atan2(y, x), y.atan2(x));
+            let d = ulp_diff(got, want);
+            assert!(
+                d <= 2.0,
+                "atan2({y:e}, {x:e}) = {got:e}, libm {want:e}: {d} ulp"
+            );
+            worst = worst.max(d);
+            differ[i % 3] += usize::from(got != want);
+        }
+        eprintln!("largest difference from libm: {worst} ulp; results not equal to libm's, of 2e6/3 per kind: {differ:?}");
+    }
+
+    #[test]
+    fn small_angles_are_accurate() {
+        // The orientation error near the goal: sin tiny, cos ≈ 1.
+        for k in 1..300 {
+            let s = 10f64.powf(-(k as f64) / 10.0);
+            let c = (1.0 - s * s).sqrt();
+            assert!(ulp_diff(atan2(s, c), s.atan2(c)) <= 1.0, "sin {s:e}");
+        }
+    }
+
+    #[test]
+    fn special_values_follow_c99() {
+        let inf = f64::INFINITY;
+        let bits = |v: f64| v.to_bits();
+        let cases = [
+            ((0.0, 0.0), 0.0),
+            ((-0.0, 0.0), -0.0),
+            ((0.0, -0.0), PI),
+            ((-0.0, -0.0), -PI),
+            ((0.0, 1.0), 0.0),
+            ((0.0, -1.0), PI),
+            ((-0.0, -1.0), -PI),
+            ((1.0, 0.0), FRAC_PI_2),
+            ((-1.0, 0.0), -FRAC_PI_2),
+            ((1.0, -0.0), FRAC_PI_2),
+            ((1.0, inf), 0.0),
+            ((1.0, -inf), PI),
+            ((-1.0, -inf), -PI),
+            ((inf, 1.0), FRAC_PI_2),
+            ((-inf, -1.0), -FRAC_PI_2),
+            ((inf, inf), FRAC_PI_4),
+            ((inf, -inf), 3.0 * FRAC_PI_4),
+            ((-inf, -inf), -3.0 * FRAC_PI_4),
+            ((1.0, 1.0), FRAC_PI_4),
+            ((1.0, -1.0), 3.0 * FRAC_PI_4),
+        ];
+        for ((y, x), want) in cases {
+            let got = atan2(y, x);
+            assert!(
+                bits(got) == bits(want) || ulp_diff(got, want) <= 1.0,
+                "atan2({y}, {x}) = {got}, want {want}"
+            );
+            assert_eq!(got.is_sign_negative(), want.is_sign_negative(), "{y}, {x}");
+        }
+        for (y, x) in [(f64::NAN, 1.0), (1.0, f64::NAN), (f64::NAN, f64::NAN)] {
+            assert!(atan2(y, x).is_nan());
+        }
+    }
+}
