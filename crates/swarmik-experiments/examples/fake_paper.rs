@@ -15,7 +15,7 @@ use swarmik_experiments::{
 
 fn fake(spec: &RunSpec<'_>) -> Result<RunOutcome, String> {
     let h = splitmix64(spec.seed);
-    let success = h % 3 != 0;
+    let success = !h.is_multiple_of(3);
     let fitness = if success {
         5e-9
     } else {

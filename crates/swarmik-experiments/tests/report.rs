@@ -12,7 +12,7 @@ use swarmik_experiments::{
 
 fn fake(spec: &RunSpec<'_>) -> Result<RunOutcome, String> {
     let h = splitmix64(spec.seed);
-    let success = h % 3 != 0;
+    let success = !h.is_multiple_of(3);
     let fitness = if success {
         1e-9 * (1.0 + (h >> 40) as f64 / (1u64 << 24) as f64)
     } else {
@@ -33,7 +33,7 @@ fn fake(spec: &RunSpec<'_>) -> Result<RunOutcome, String> {
         joints: (0..dof).map(|j| 0.2 * j as f64 + fitness).collect(),
         prismatic: (0..dof).map(|j| dof == 4 && j == 0).collect(),
         target_joints: Some((0..dof).map(|j| 0.2 * j as f64).collect()),
-        escaped_but_failed: !success && h % 2 == 0,
+        escaped_but_failed: !success && h.is_multiple_of(2),
         curve_stride: 1,
         curve: spec.record_curve.then(|| {
             (0..spec.iterations)

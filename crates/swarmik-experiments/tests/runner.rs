@@ -12,7 +12,7 @@ use swarmik_experiments::{
 /// A deterministic stand-in for the swarm: everything follows from the seed.
 fn fake(spec: &RunSpec<'_>) -> Result<RunOutcome, String> {
     let h = splitmix64(spec.seed);
-    let success = h % 4 != 0;
+    let success = !h.is_multiple_of(4);
     let fitness = if success {
         1e-9 * (1.0 + (h >> 40) as f64 / (1u64 << 24) as f64)
     } else {

@@ -2,10 +2,11 @@
 //!
 //! swarmik is built for baseline x86-64. A hot loop may also exist compiled for a wider
 //! instruction set, chosen when the CPU has it: the batch FK's chunk kernel, written for AVX2
-//! (`kinematics/fk/avx2.rs`), and the swarm's clamp/reflect move, the portable loop compiled
-//! for AVX-512 (`pso/swarm.rs`). Each pair performs the same IEEE-754 operations in the same
-//! order (Rust never fuses a multiply and an add on its own), so the results are the same bits
-//! whichever runs; a unit test beside each checks it.
+//! (`kinematics/fk/avx2.rs`); the swarm's clamp/reflect move, the portable loop compiled for
+//! AVX-512 (`pso/swarm.rs`); and the move's bulk ChaCha8 words, written for AVX-512
+//! (`pso/words.rs`). Each gives the bits of the portable path (the float kernels perform the
+//! same IEEE-754 operations in the same order, and Rust never fuses a multiply and an add on
+//! its own; the ChaCha8 words are integer arithmetic); a unit test beside each checks it.
 
 /// Whether the CPU has AVX2 (cached by the standard library after the first query); always
 /// `false` off x86-64.
@@ -30,6 +31,20 @@ pub(crate) fn has_avx512() -> bool {
         std::arch::is_x86_feature_detected!("avx512f")
             && std::arch::is_x86_feature_detected!("avx512dq")
             && std::arch::is_x86_feature_detected!("avx512vl")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Whether the CPU has AVX-512 F (the bulk ChaCha8 words need no more); always `false` off
+/// x86-64.
+#[inline(always)]
+pub(crate) fn has_avx512f() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {

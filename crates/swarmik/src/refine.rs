@@ -1476,7 +1476,7 @@ mod tests {
             random_joints(&lo, &hi, &mut rng, &mut q);
             // Put a few joints on their bounds so that the active set has work to do.
             for j in 0..robot.dof() {
-                if (j + trial as usize) % 4 == 0 {
+                if (j + trial as usize).is_multiple_of(4) {
                     q[j] = if rng.random::<bool>() { lo[j] } else { hi[j] };
                 }
             }

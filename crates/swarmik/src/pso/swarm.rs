@@ -17,6 +17,7 @@ use super::mutation::{standard_normal, MutationConfig, StagnationDetector};
 use super::objective::Objective;
 use super::observer::{IterationState, NoObserver, Observer};
 use super::polish::{NoPolish, Polish};
+use super::words::BulkWords;
 use crate::error::{Error, Result};
 
 /// Why a run stopped.
@@ -189,7 +190,7 @@ impl Swarm {
                     mutated = true;
                 }
             }
-            if polish_every.is_some_and(|k| run.t % k == 0) {
+            if polish_every.is_some_and(|k| run.t.is_multiple_of(k)) {
                 run.polish(polish);
             }
             run.observe(observer, diversity, w, c1, c2, mutated);
@@ -255,8 +256,9 @@ struct Run<'a, O: Objective> {
     /// The particle whose personal best is the global best, if any.
     owner: Option<usize>,
     scratch: Vec<f64>,
-    /// The `2·n·d` random words of one buffered move.
+    /// The `2·n·d` random words of one buffered move, and what computes them.
     draws: Vec<u64>,
+    words: BulkWords,
     /// The per-dimension values of the buffered move repeated once per particle, so that
     /// the move runs as one loop over all `n·d` coordinates.
     tiles: Tiles,
@@ -287,12 +289,14 @@ impl<'a, O: Objective> Run<'a, O> {
         let shi: Vec<f64> = hi.iter().zip(&range).map(|(h, r)| h + widen * r).collect();
         let vmax: Vec<f64> = range.iter().map(|r| cfg.velocity_clamp * r).collect();
         let tiles = Tiles::new(n, &vmax, &slo, &shi);
+        let rng = ChaCha8Rng::seed_from_u64(seed);
+        let words = BulkWords::new(&rng, 2 * n * d);
         let diagonal = range.iter().map(|r| r * r).sum::<f64>().sqrt();
         Self {
             cfg,
             obj,
             ws,
-            rng: ChaCha8Rng::seed_from_u64(seed),
+            rng,
             n,
             d,
             edge,
@@ -314,6 +318,7 @@ impl<'a, O: Objective> Run<'a, O> {
             owner: None,
             scratch: vec![0.0; d],
             draws: vec![0; 2 * n * d],
+            words,
             tiles,
             centroid: vec![0.0; d],
             order: (0..n).collect(),
@@ -363,7 +368,7 @@ impl<'a, O: Objective> Run<'a, O> {
     /// selects instead of branches (particles cross the edges too irregularly for branch
     /// prediction).
     fn move_buffered<const REFLECT: bool>(&mut self, w: f64, c1: f64, c2: f64) {
-        self.rng.fill(&mut self.draws[..]);
+        self.words.fill(&mut self.rng, &mut self.draws);
         self.tiles.set_gbest(&self.gbest);
         let t = &self.tiles;
         let flat = Flat {
