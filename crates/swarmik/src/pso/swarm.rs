@@ -370,14 +370,7 @@ impl<'a, O: Objective> Run<'a, O> {
     fn move_buffered<const REFLECT: bool>(&mut self, w: f64, c1: f64, c2: f64) {
         self.words.fill(&mut self.rng, &mut self.draws);
         self.tiles.set_gbest(&self.gbest);
-        let t = &self.tiles;
-        let flat = Flat {
-            gbest: &t.gbest,
-            vmax: &t.vmax,
-            slo: &t.slo,
-            shi: &t.shi,
-        };
-        flat.move_all::<REFLECT>(
+        self.tiles.move_all::<REFLECT>(
             &mut self.x,
             &mut self.v,
             &self.pbest,
@@ -635,15 +628,7 @@ impl Tiles {
     }
 }
 
-/// The tiled values of one clamp or reflect move, each `n·d` long.
-struct Flat<'a> {
-    gbest: &'a [f64],
-    vmax: &'a [f64],
-    slo: &'a [f64],
-    shi: &'a [f64],
-}
-
-impl Flat<'_> {
+impl Tiles {
     /// The clamp (`REFLECT = false`) or reflect move of every coordinate: positions `x`,
     /// velocities `v`, personal bests `p` (all `n·d`, point-major) and the `2·n·d` random
     /// words `r` (`r1, r2` of each coordinate in turn); `wc = [w, c1, c2]`. On a CPU with
@@ -683,7 +668,7 @@ impl Flat<'_> {
         self.move_loop::<REFLECT>(x, v, p, r, wc);
     }
 
-    /// The loop of [`Flat::move_all`]: plain indexed loads over slices of one length (no
+    /// The loop of [`Tiles::move_all`]: plain indexed loads over slices of one length (no
     /// bounds checks left), which the compiler vectorises.
     #[inline(always)]
     fn move_loop<const REFLECT: bool>(
@@ -806,12 +791,6 @@ mod tests {
             let mut tiles = Tiles::new(n, &vmax, &lo, &hi);
             let gbest: Vec<f64> = (0..d).map(|j| lo[j] + 0.3 * (hi[j] - lo[j])).collect();
             tiles.set_gbest(&gbest);
-            let flat = Flat {
-                gbest: &tiles.gbest,
-                vmax: &tiles.vmax,
-                slo: &tiles.slo,
-                shi: &tiles.shi,
-            };
             let mut x: Vec<f64> = (0..len).map(|_| 6.0 * rng.random::<f64>() - 3.0).collect();
             let mut v: Vec<f64> = (0..len).map(|_| 4.0 * rng.random::<f64>() - 2.0).collect();
             let p: Vec<f64> = (0..len).map(|_| 6.0 * rng.random::<f64>() - 3.0).collect();
@@ -826,11 +805,11 @@ mod tests {
                 let (mut xa, mut va) = (x.clone(), v.clone());
                 let (mut xb, mut vb) = (x.clone(), v.clone());
                 if reflect {
-                    flat.move_loop::<true>(&mut xa, &mut va, &p, &r, wc);
-                    flat.move_all::<true>(&mut xb, &mut vb, &p, &r, wc);
+                    tiles.move_loop::<true>(&mut xa, &mut va, &p, &r, wc);
+                    tiles.move_all::<true>(&mut xb, &mut vb, &p, &r, wc);
                 } else {
-                    flat.move_loop::<false>(&mut xa, &mut va, &p, &r, wc);
-                    flat.move_all::<false>(&mut xb, &mut vb, &p, &r, wc);
+                    tiles.move_loop::<false>(&mut xa, &mut va, &p, &r, wc);
+                    tiles.move_all::<false>(&mut xb, &mut vb, &p, &r, wc);
                 }
                 let bits = |a: &[f64]| a.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 assert_eq!(
