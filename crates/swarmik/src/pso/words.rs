@@ -26,6 +26,7 @@ pub(crate) struct BulkWords {
     /// Whole blocks of keystream covering the words of one fill.
     #[cfg(target_arch = "x86_64")]
     scratch: Vec<u32>,
+    /// Whether the CPU has AVX-512 F (else `fill` is `Rng::fill`).
     #[cfg(target_arch = "x86_64")]
     avx512: bool,
 }
@@ -70,6 +71,13 @@ impl BulkWords {
     pub(crate) fn fill(&mut self, rng: &mut ChaCha8Rng, out: &mut [u64]) {
         #[cfg(target_arch = "x86_64")]
         if self.avx512 {
+            debug_assert!(
+                rng.get_seed()
+                    .chunks_exact(4)
+                    .zip(&self.key)
+                    .all(|(b, k)| { u32::from_le_bytes([b[0], b[1], b[2], b[3]]) == *k }),
+                "BulkWords used with another generator than the one it was made for"
+            );
             let pos = rng.get_word_pos();
             let first_block = (pos / BLOCK_WORDS as u128) as u64;
             let offset = (pos % BLOCK_WORDS as u128) as usize;
