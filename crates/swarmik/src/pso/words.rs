@@ -228,6 +228,22 @@ mod tests {
         }
     }
 
+    /// A fill from another generator than the one the words were made for is caught (in
+    /// debug builds; on a CPU without AVX-512 the words come from that generator anyway).
+    #[test]
+    #[cfg(debug_assertions)]
+    fn another_generator_is_caught() {
+        let a = ChaCha8Rng::seed_from_u64(1);
+        let mut b = ChaCha8Rng::seed_from_u64(2);
+        let mut bulk = BulkWords::new(&a, 8);
+        let mut w = [0u64; 8];
+        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            bulk.fill(&mut b, &mut w);
+        }))
+        .is_err();
+        assert_eq!(caught, crate::cpu::has_avx512f());
+    }
+
     /// Each call continues where the last one ended, as repeated fills do.
     #[test]
     fn consecutive_fills_continue_the_stream() {
