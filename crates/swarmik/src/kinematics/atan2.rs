@@ -2,10 +2,12 @@
 //!
 //! The orientation error (`pose_error.rs`, spec §2) is the angle `atan2(sin, cos)` of the
 //! rotation between a pose and its target, and the swarm computes it once per end-effector
-//! per evaluation. The platform `libm`'s `atan2` is a call the vectoriser cannot see into,
-//! and its last bit depends on the platform (glibc alone picks a different variant on CPUs
-//! with and without FMA). This version uses only IEEE-754 `+ − × ÷`, comparisons and
-//! selects, so it gives the same bits on every platform and a loop over lanes vectorises.
+//! per evaluation. The platform `libm`'s `atan2` is a call per lane, and its last bit
+//! depends on the platform (glibc alone picks a different variant on CPUs with and without
+//! FMA). This version uses only IEEE-754 `+ − × ÷`, comparisons and selects, so it gives
+//! the same bits on every platform and inlines into the fitness's lane loop. (The compiler
+//! keeps its octant choice as branches, which predict well there: nearly every orientation
+//! error is in the first octant. A branch-free, vectorised lane version measured slower.)
 //!
 //! The octant reduction works on `a = |x|`, `b = |y|`, with one division:
 //!
@@ -16,13 +18,12 @@
 //! so that `|u| ≤ tan(π/8)` and `atan2(b, a) = base + atan(u)`, with `atan(u)` from Cephes'
 //! rational approximation `u + u·z·P(z)/Q(z)`, `z = u²`. Negative `x` maps the angle to
 //! `π − angle`, taken as base `π − base` and `atan(−u)`; each base angle carries a low-order
-//! part; the sign of `y` is copied onto the result. The error is within 2 ulp of the true value (tested against
-//! `f64::atan2`); the special values follow IEEE 754 / C99 (`atan2(±0, −0) = ±π`,
+//! part; the sign of `y` is copied onto the result. The result is within 2 ulp of libm's
+//! (`f64::atan2`, tested); the special values follow IEEE 754 / C99 (`atan2(±0, −0) = ±π`,
 //! `atan2(±∞, ±∞) = ±π/4, ±3π/4`), and NaN in either argument gives NaN.
 
-// The constants keep the digits they are published with (Cephes); lane loops index several
-// arrays in step, which is what the vectoriser needs to see.
-#![allow(clippy::excessive_precision, clippy::needless_range_loop)]
+// The constants keep the digits they are published with (Cephes).
+#![allow(clippy::excessive_precision)]
 
 /// tan(π/8) = √2 − 1 and tan(3π/8) = √2 + 1, the octant bounds.
 const TAN_PI_8: f64 = 0.414_213_562_373_095_048_80;
