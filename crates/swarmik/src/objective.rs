@@ -17,6 +17,9 @@ use crate::kinematics::{
 use crate::pso::Objective;
 use serde::{Deserialize, Serialize};
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
 /// Physical success tolerances, in SI units (converted through the robot's unit when used).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -84,6 +87,8 @@ pub struct PoseObjective<'a> {
     upper: Vec<f64>,
     /// 1.0 where the orientation term counts, 0.0 for position-only targets.
     orientation_on: Vec<f64>,
+    /// Whether the CPU has AVX2 (the chunk fitness then runs in `objective/avx2.rs`).
+    avx2: bool,
 }
 
 /// Scratch space of a [`PoseObjective`].
@@ -130,6 +135,7 @@ impl<'a> PoseObjective<'a> {
             upper: robot.upper(),
             orientation_on,
             goal,
+            avx2: crate::cpu::has_avx2(),
         })
     }
 
@@ -181,8 +187,21 @@ impl<'a> PoseObjective<'a> {
     }
 
     /// The fitness of each lane of one batch-FK chunk, `Σ_ee e_p + λ·e_R`, over every lane
-    /// (the padding lanes of a short chunk too, so that the loops vectorise). Compiling it
-    /// for AVX2 as well (chosen at run time) measured no faster, so it is not.
+    /// (the padding lanes of a short chunk too): on a CPU with AVX2 in `objective/avx2.rs`,
+    /// else here; both give the same bits.
+    #[inline(always)]
+    #[allow(unsafe_code)]
+    fn chunk_fitness(&self, poses: &ChunkPoses<'_>) -> Lanes {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: `self.avx2` is set only when the CPU has AVX2.
+            return unsafe { avx2::chunk_fitness(self, poses) };
+        }
+        self.chunk_fitness_lanes(poses)
+    }
+
+    /// The portable chunk fitness (which the compiler leaves mostly scalar: `atan2`'s octant
+    /// choice stays as branches).
     // Lane loops index several arrays in step, which is what the vectoriser needs to see.
     #[allow(clippy::needless_range_loop)]
     #[inline]
@@ -319,7 +338,7 @@ impl Objective for PoseObjective<'_> {
         // The fitness of `fitness_of`, computed on the batch FK's lanes directly (the same
         // operations in the same order, so the same bits, without unpacking into frames).
         ws.batch.eval_lanes(self.robot, xs, |start, m, poses| {
-            let f = self.chunk_fitness_lanes(poses);
+            let f = self.chunk_fitness(poses);
             out[start..start + m].copy_from_slice(&f[..m]);
         });
     }

@@ -98,6 +98,95 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     t.copysign(y)
 }
 
+/// [`atan2`] on four lanes at once, written with AVX2 intrinsics for the swarm's fitness
+/// (`objective.rs`): the same IEEE-754 operations in the same order, with the octant
+/// choices made by selects (the divisions and the polynomial run in every lane), so each
+/// lane has the bits of the scalar function; a unit test checks that.
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx2 {
+    #![allow(unsafe_code)]
+    use super::*;
+    use std::arch::x86_64::*;
+
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn splat(v: f64) -> __m256d {
+        _mm256_set1_pd(v)
+    }
+
+    /// `if mask { a } else { b }` lane by lane (`mask` all ones or all zeros per lane).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn select(mask: __m256d, a: __m256d, b: __m256d) -> __m256d {
+        _mm256_blendv_pd(b, a, mask)
+    }
+
+    /// `atan2(y, x)` of each lane. Only callable where the CPU has AVX2.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn atan2(y: __m256d, x: __m256d) -> __m256d {
+        let sign = splat(-0.0);
+        let (a, b) = (_mm256_andnot_pd(sign, x), _mm256_andnot_pd(sign, y));
+        let low = _mm256_cmp_pd::<_CMP_LE_OQ>(b, _mm256_mul_pd(splat(TAN_PI_8), a));
+        let high = _mm256_cmp_pd::<_CMP_GE_OQ>(b, _mm256_mul_pd(splat(TAN_3PI_8), a));
+        let inf = splat(f64::INFINITY);
+        let both_inf = _mm256_and_pd(
+            _mm256_cmp_pd::<_CMP_EQ_OQ>(a, inf),
+            _mm256_cmp_pd::<_CMP_EQ_OQ>(b, inf),
+        );
+        let num = select(
+            low,
+            b,
+            select(high, _mm256_xor_pd(a, sign), _mm256_sub_pd(b, a)),
+        );
+        let den = select(low, a, select(high, b, _mm256_add_pd(b, a)));
+        let zero = _mm256_setzero_pd();
+        let no_quotient = _mm256_or_pd(_mm256_cmp_pd::<_CMP_EQ_OQ>(den, zero), both_inf);
+        let u = select(no_quotient, zero, _mm256_div_pd(num, den));
+        // `neg` is the sign bit of x, which is what `blendv` reads.
+        let (low, high) = (
+            _mm256_andnot_pd(both_inf, low),
+            _mm256_andnot_pd(both_inf, high),
+        );
+        let base = |lo0: f64, lo_neg: f64, hi: f64, mid: f64, mid_neg: f64| {
+            let for_low = _mm256_blendv_pd(splat(lo0), splat(lo_neg), x);
+            let for_mid = _mm256_blendv_pd(splat(mid), splat(mid_neg), x);
+            select(low, for_low, select(high, splat(hi), for_mid))
+        };
+        let base_hi = base(0.0, PI_HI, PIO2_HI, PIO4_HI, PI3O4_HI);
+        let base_lo = base(0.0, PI_LO, PIO2_LO, PIO4_LO, PI3O4_LO);
+        let u = _mm256_xor_pd(u, _mm256_and_pd(x, sign));
+        let z = _mm256_mul_pd(u, u);
+        let horner = |acc: __m256d, c: f64| _mm256_add_pd(_mm256_mul_pd(acc, z), splat(c));
+        let p = horner(horner(horner(horner(splat(P[0]), P[1]), P[2]), P[3]), P[4]);
+        let q = horner(
+            horner(
+                horner(horner(_mm256_add_pd(z, splat(Q[0])), Q[1]), Q[2]),
+                Q[3],
+            ),
+            Q[4],
+        );
+        let ratio = _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(u, z), p), q);
+        let t = _mm256_add_pd(base_hi, _mm256_add_pd(u, _mm256_add_pd(ratio, base_lo)));
+        let t = select(_mm256_cmp_pd::<_CMP_UNORD_Q>(x, y), splat(f64::NAN), t);
+        _mm256_or_pd(_mm256_andnot_pd(sign, t), _mm256_and_pd(y, sign))
+    }
+
+    /// [`atan2`] of four lanes given as arrays (for the tests). Only callable where the CPU
+    /// has AVX2.
+    #[cfg(test)]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn atan2_lanes(y: &[f64; 4], x: &[f64; 4]) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        // SAFETY: loads and stores four f64 of arrays of four.
+        unsafe {
+            let t = atan2(_mm256_loadu_pd(y.as_ptr()), _mm256_loadu_pd(x.as_ptr()));
+            _mm256_storeu_pd(out.as_mut_ptr(), t);
+        }
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -193,6 +282,77 @@ mod tests {
         }
         for (y, x) in [(f64::NAN, 1.0), (1.0, f64::NAN), (f64::NAN, f64::NAN)] {
             assert!(atan2(y, x).is_nan());
+        }
+    }
+    /// The AVX2 lanes give the scalar function's bits, on random, wide-range, orientation
+    /// error and special arguments.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_lanes_equal_scalar_bit_for_bit() {
+        if !crate::cpu::has_avx2() {
+            eprintln!("this CPU has no AVX2: nothing to compare");
+            return;
+        }
+        let inf = f64::INFINITY;
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            inf,
+            -inf,
+            f64::NAN,
+            -f64::NAN,
+            f64::MIN_POSITIVE,
+            -5e-324,
+            TAN_PI_8,
+            TAN_3PI_8,
+            1e300,
+        ];
+        let mut pairs: Vec<(f64, f64)> = specials
+            .iter()
+            .flat_map(|&y| specials.iter().map(move |&x| (y, x)))
+            .collect();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for i in 0..400_000 {
+            let e = |r: &mut rand_chacha::ChaCha8Rng| {
+                let s = if r.random::<bool>() { 1.0 } else { -1.0 };
+                s * 10f64.powf(40.0 * r.random::<f64>() - 20.0)
+            };
+            pairs.push(match i % 3 {
+                0 => (
+                    2.0 * rng.random::<f64>() - 1.0,
+                    2.0 * rng.random::<f64>() - 1.0,
+                ),
+                1 => (e(&mut rng), e(&mut rng)),
+                _ => {
+                    // Near the octant bounds.
+                    let x = e(&mut rng);
+                    let k = [TAN_PI_8, TAN_3PI_8][i % 2];
+                    (x * k * (1.0 + 1e-15 * (rng.random::<f64>() - 0.5)), x)
+                }
+            });
+        }
+        for c in pairs.chunks(4) {
+            let mut y = [0.5; 4];
+            let mut x = [0.5; 4];
+            for (l, &(yl, xl)) in c.iter().enumerate() {
+                (y[l], x[l]) = (yl, xl);
+            }
+            // SAFETY: the CPU has AVX2 (checked above).
+            #[allow(unsafe_code)]
+            let got = unsafe { avx2::atan2_lanes(&y, &x) };
+            for l in 0..4 {
+                let want = atan2(y[l], x[l]);
+                assert!(
+                    got[l].to_bits() == want.to_bits() || (got[l].is_nan() && want.is_nan()),
+                    "atan2({:e}, {:e}): lanes {:e}, scalar {:e}",
+                    y[l],
+                    x[l],
+                    got[l],
+                    want
+                );
+            }
         }
     }
 }
