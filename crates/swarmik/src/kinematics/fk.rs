@@ -11,8 +11,10 @@ use nalgebra::DMatrix;
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;
+#[cfg(target_arch = "x86_64")]
+mod avx512;
 
-use crate::cpu::has_avx2;
+use crate::cpu::{has_avx2, has_avx512};
 
 impl Robot {
     /// Poses of every end-effector (in [`Robot::end_effectors`] order) for joint vector `q`.
@@ -483,15 +485,25 @@ pub struct BatchFk {
     n_segments: usize,
     /// Whether to run the AVX2 kernel (true only if the CPU has AVX2).
     avx2: bool,
+    /// Whether chunk visits run the AVX-512 kernel on eight joint vectors at a time (true
+    /// only if the CPU has AVX-512 F and DQ, and AVX2).
+    avx512: bool,
+    /// The AVX-512 kernel's scratch space (made only if the CPU has AVX-512).
+    #[cfg(target_arch = "x86_64")]
+    wide: Option<Box<avx512::Wide>>,
 }
 
 /// Which implementation of the chunk kernel a [`BatchFk`] runs. Both perform the same
 /// IEEE-754 operations in the same order, so they give the same bits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BatchKernel {
-    /// The widest vector instructions this CPU has: AVX2 where available (detected at run
-    /// time), else the portable kernel. The default.
+    /// The widest vector instructions this CPU has (detected at run time): AVX-512 for
+    /// [`BatchFk::eval_lanes`]'s chunks of more than [`LANES`] joint vectors, which it
+    /// evaluates eight at a time, AVX2 for the rest and for [`BatchFk::eval`], else the
+    /// portable kernel. The default.
     Auto,
+    /// AVX2 where available, never AVX-512.
+    Avx2,
     /// The portable kernel: the baseline instructions of the target (SSE2 on x86-64).
     Portable,
 }
@@ -553,7 +565,7 @@ impl BatchFk {
                 Motion::Prismatic(j) => prismatic.push((i, j, s.d)),
             }
         }
-        BatchFk {
+        let mut fk = BatchFk {
             frames: vec![base; n],
             steps,
             revolute,
@@ -567,19 +579,31 @@ impl BatchFk {
             base,
             dof: robot.dof(),
             n_segments: n,
-            avx2: has_avx2(),
-        }
+            avx2: false,
+            avx512: false,
+            #[cfg(target_arch = "x86_64")]
+            wide: None,
+        };
+        fk.set_kernel(BatchKernel::Auto);
+        fk
     }
 
     /// Chooses the chunk kernel (default [`BatchKernel::Auto`]); the results are the same
     /// bits either way, so this matters only for speed comparisons.
     pub fn set_kernel(&mut self, kernel: BatchKernel) {
-        self.avx2 = kernel == BatchKernel::Auto && has_avx2();
+        self.avx2 = kernel != BatchKernel::Portable && has_avx2();
+        self.avx512 = kernel == BatchKernel::Auto && self.avx2 && has_avx512();
+        #[cfg(target_arch = "x86_64")]
+        if self.avx512 && self.wide.is_none() {
+            self.wide = Some(Box::new(avx512::Wide::new(self)));
+        }
     }
 
-    /// The name of the chunk kernel in use: `"avx2"` or `"portable"`.
+    /// The name of the widest chunk kernel in use: `"avx512"`, `"avx2"` or `"portable"`.
     pub fn kernel_name(&self) -> &'static str {
-        if self.avx2 {
+        if self.avx512 {
+            "avx512"
+        } else if self.avx2 {
             "avx2"
         } else {
             "portable"
@@ -676,7 +700,9 @@ impl BatchFk {
     /// same bits; only the register width and the instruction encoding differ.
     fn run<V: ChunkVisitor>(&mut self, robot: &Robot, qs: &[f64], visit: &mut V) {
         self.check_robot(robot);
-        if self.avx2 {
+        if self.avx512 {
+            self.chunks_avx512_checked(qs, visit);
+        } else if self.avx2 {
             self.chunks_avx2_checked(qs, visit);
         } else {
             self.chunks(qs, visit, Self::chunk);
@@ -727,6 +753,58 @@ impl BatchFk {
     #[target_feature(enable = "avx2")]
     fn chunks_avx2<V: ChunkVisitor>(&mut self, qs: &[f64], visit: &mut V) {
         self.chunks(qs, visit, |fk, chunk, m| avx2::chunk(fk, chunk, m));
+    }
+
+    /// [`BatchFk::chunks`] with the AVX-512 kernel: eight joint vectors at a time, visited
+    /// as two chunks of [`LANES`]; a remainder of at most [`LANES`] on the AVX2 kernel.
+    #[allow(unsafe_code)]
+    fn chunks_avx512_checked<V: ChunkVisitor>(&mut self, qs: &[f64], visit: &mut V) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            debug_assert!(has_avx2() && has_avx512() && self.wide.is_some());
+            // SAFETY: only called when `self.avx512` is true, which `set_kernel` allows
+            // only if the CPU has AVX2 and AVX-512 F and DQ, so it executes every
+            // instruction `chunks_avx512` may contain.
+            unsafe { self.chunks_avx512(qs, visit) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        self.chunks(qs, visit, Self::chunk);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f,avx512dq")]
+    fn chunks_avx512<V: ChunkVisitor>(&mut self, qs: &[f64], visit: &mut V) {
+        let Some(mut wide) = self.wide.take() else {
+            return self.chunks(qs, visit, |fk, chunk, m| avx2::chunk(fk, chunk, m));
+        };
+        let dof = self.dof;
+        let n = qs.len() / dof.max(1);
+        let mut start = 0;
+        while start < n {
+            let m = (n - start).min(avx512::WIDE);
+            let chunk = &qs[start * dof..(start + m) * dof];
+            if m <= LANES {
+                avx2::chunk(self, chunk, m);
+            } else {
+                avx512::chunk(self, &mut wide, chunk, m);
+            }
+            let lo = ChunkPoses {
+                frames: &self.frames,
+                tooled: &self.ee_poses,
+                ees: &self.ees,
+            };
+            visit.visit(start, m.min(LANES), &lo);
+            if m > LANES {
+                let hi = ChunkPoses {
+                    frames: &wide.frames_hi,
+                    tooled: &wide.ee_poses_hi,
+                    ees: &self.ees,
+                };
+                visit.visit(start + LANES, m - LANES, &hi);
+            }
+            start += m;
+        }
+        self.wide = Some(wide);
     }
 
     /// Phases 1 and 2, and the tools, for the `m` joint vectors of `chunk`.
@@ -890,9 +968,9 @@ mod tests {
     use super::*;
     use crate::robots;
 
-    /// The dispatched path (AVX2 where the CPU has it) and the portable path give the same
-    /// bits on every built-in robot, for batch sizes that are and are not multiples of
-    /// [`LANES`].
+    /// The dispatched path (AVX-512 and AVX2 where the CPU has them), the AVX2-only path and
+    /// the portable path give the same bits on every built-in robot and the shipped URDF
+    /// arms, for batch sizes that are and are not multiples of [`LANES`] and of eight.
     #[test]
     fn dispatched_and_portable_paths_agree_bit_for_bit() {
         if !has_avx2() {
@@ -911,7 +989,7 @@ mod tests {
         for (name, robot) in &all {
             let dof = robot.dof();
             let ne = robot.end_effectors().len();
-            for n in [1usize, 3, 4, 9] {
+            for n in [1usize, 3, 4, 5, 8, 9, 13, 16] {
                 // Angles across several turns, quadrant boundaries and signed zeros.
                 let qs: Vec<f64> = (0..n * dof)
                     .map(|i| match i % 7 {
@@ -922,10 +1000,12 @@ mod tests {
                     .collect();
                 let bits = |f: &Frame| [f.x, f.y, f.z, f.p].map(|v| v.map(f64::to_bits));
                 let mut batch = BatchFk::new(robot);
-                assert_eq!(
-                    batch.kernel_name(),
-                    if has_avx2() { "avx2" } else { "portable" }
-                );
+                let widest = match (has_avx2(), has_avx512()) {
+                    (true, true) => "avx512",
+                    (true, false) => "avx2",
+                    _ => "portable",
+                };
+                assert_eq!(batch.kernel_name(), widest);
                 let mut fast = vec![Frame::IDENTITY; n * ne];
                 batch.eval(robot, &qs, &mut fast);
                 let mut lanes = vec![Frame::IDENTITY; n * ne];
@@ -942,6 +1022,19 @@ mod tests {
                     ne,
                 };
                 batch.chunks(&qs, &mut unpack, BatchFk::chunk);
+                let mut narrow = BatchFk::new(robot);
+                narrow.set_kernel(BatchKernel::Avx2);
+                let mut by_avx2 = vec![Frame::IDENTITY; n * ne];
+                narrow.eval_lanes(robot, &qs, |start, m, poses| {
+                    for k in 0..ne {
+                        for l in 0..m {
+                            by_avx2[(start + l) * ne + k] = poses.get(k).lane(l);
+                        }
+                    }
+                });
+                for (a, c) in by_avx2.iter().zip(&portable) {
+                    assert_eq!(bits(a), bits(c), "{name}, n = {n}: BatchKernel::Avx2");
+                }
                 let mut chosen = BatchFk::new(robot);
                 chosen.set_kernel(BatchKernel::Portable);
                 assert_eq!(chosen.kernel_name(), "portable");
