@@ -89,6 +89,8 @@ pub struct PoseObjective<'a> {
     orientation_on: Vec<f64>,
     /// Whether the CPU has AVX2 (the chunk fitness then runs in `objective/avx2.rs`).
     avx2: bool,
+    /// A fitness above this cannot meet the tolerances (see [`goal_fitness_bound`]).
+    goal_bound: f64,
 }
 
 /// Scratch space of a [`PoseObjective`].
@@ -126,10 +128,18 @@ impl<'a> PoseObjective<'a> {
                 }
             })
             .collect();
+        let position_tolerance = tolerances.position_in(robot.unit());
+        let lambda = robot.unit().from_metres(lambda_m_per_rad);
+        let goal_bound = goal_fitness_bound(
+            &goal,
+            position_tolerance,
+            lambda * tolerances.orientation_rad,
+        );
         Ok(PoseObjective {
             robot,
-            lambda: robot.unit().from_metres(lambda_m_per_rad),
-            position_tolerance: tolerances.position_in(robot.unit()),
+            goal_bound,
+            lambda,
+            position_tolerance,
             orientation_tolerance: tolerances.orientation_rad,
             lower: robot.lower(),
             upper: robot.upper(),
@@ -291,6 +301,28 @@ fn rotation_sin_cos(pose: &PoseLanes, target: &Frame) -> (Lanes, Lanes) {
     (sin, cos)
 }
 
+/// An upper bound on the fitness of any joint vector that meets the tolerances, so that
+/// [`Objective::goal_reached`] can skip its FK for a fitness above it: with every
+/// end-effector within `e_p ≤ ptol` and `e_R ≤ otol`, the fitness `Σ e_p + λ·e_R` (the same
+/// `e_p`, `e_R` bits as the tolerance check's) is at most `Σ (ptol + λ·otol)` up to the
+/// rounding of the sums, which the factor covers many times over. Per-axis tolerances are
+/// checked on other quantities (components, the rotation vector), so then there is no
+/// bound: `+∞`.
+fn goal_fitness_bound(goal: &Goal, ptol: f64, lambda_otol: f64) -> f64 {
+    if goal.targets.iter().any(|t| t.axis_tolerance.is_some()) {
+        return f64::INFINITY;
+    }
+    let sum: f64 = goal
+        .targets
+        .iter()
+        .map(|t| match t.mode {
+            GoalMode::FullPose => ptol + lambda_otol,
+            GoalMode::PositionOnly => ptol,
+        })
+        .sum();
+    sum * (1.0 + 1e-9)
+}
+
 /// Whether one end-effector's pose meets its target's tolerances.
 fn within(pose: &Frame, t: &crate::goal::EeTarget, ep: f64, er: f64, ptol: f64, otol: f64) -> bool {
     match &t.axis_tolerance {
@@ -343,8 +375,12 @@ impl Objective for PoseObjective<'_> {
         });
     }
 
-    fn goal_reached(&self, ws: &mut PoseWorkspace, x: &[f64], _f: f64) -> bool {
+    fn goal_reached(&self, ws: &mut PoseWorkspace, x: &[f64], f: f64) -> bool {
         // Allocation-free: called inside the swarm loop whenever the global best improves.
+        // Most improvements are far from the goal, and their fitness says so without FK.
+        if f.is_nan() || f > self.goal_bound {
+            return false;
+        }
         let ne = self.robot.end_effectors().len();
         let poses = &mut ws.poses[..ne];
         self.robot.fk_into(x, &mut ws.single, poses);
@@ -372,6 +408,59 @@ impl Objective for PoseObjective<'_> {
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
+
+    /// The fitness bound of `goal_reached` never changes its answer: near the goal, at
+    /// distances on both sides of the tolerances, `goal_reached(x, f(x))` is the full
+    /// tolerance check of `report`, for full-pose and position-only targets; and the
+    /// bound is no looser than the tolerances' own fitness.
+    #[test]
+    fn goal_bound_keeps_the_tolerance_check() -> Result<()> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        for name in ["articulated6_big", "dual_arm17", "scara4"] {
+            let robot = crate::robots::builtin(name)?;
+            let q0 = robot.middle();
+            let mut goal = Goal::from_fk(&robot, &q0)?;
+            for position_only in [false, true] {
+                if position_only {
+                    for t in &mut goal.targets {
+                        t.mode = GoalMode::PositionOnly;
+                    }
+                }
+                let obj = PoseObjective::new(&robot, goal.clone(), 0.1, Tolerances::default())?;
+                assert!(obj.goal_bound.is_finite());
+                let mut ws = obj.workspace();
+                let (mut met, mut missed) = (0, 0);
+                for i in 0..3000 {
+                    let scale = 10f64.powf(-9.0 + 4.0 * (i % 100) as f64 / 100.0);
+                    let q: Vec<f64> = q0
+                        .iter()
+                        .map(|q| q + scale * (2.0 * rng.random::<f64>() - 1.0))
+                        .collect();
+                    let mut f = [0.0];
+                    obj.evaluate(&mut ws, &q, &mut f);
+                    let full = obj.report(&mut ws, &q).success;
+                    assert_eq!(obj.goal_reached(&mut ws, &q, f[0]), full, "{name}, {q:?}");
+                    if full {
+                        met += 1;
+                    } else {
+                        missed += 1;
+                    }
+                }
+                assert!(
+                    met > 100 && missed > 100,
+                    "{name}: {met} met, {missed} missed"
+                );
+            }
+            // The bound is the tolerances' fitness, so only fitness values that close to the
+            // goal run the FK.
+            let full_pose = Goal::from_fk(&robot, &q0)?;
+            let obj = PoseObjective::new(&robot, full_pose, 0.1, Tolerances::default())?;
+            let per_ee = obj.position_tolerance + obj.lambda * obj.orientation_tolerance;
+            let ne = robot.end_effectors().len() as f64;
+            assert!(obj.goal_bound >= ne * per_ee && obj.goal_bound < 1.001 * ne * per_ee);
+        }
+        Ok(())
+    }
 
     /// The batch fitness (lanes, no frames) equals the fitness of single-FK poses bit for
     /// bit, for full-pose and position-only targets and batch sizes around the lane count.
