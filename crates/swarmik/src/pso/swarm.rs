@@ -8,7 +8,7 @@
 
 use std::time::{Duration, Instant};
 
-use rand::{Rng, SeedableRng};
+use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -256,7 +256,8 @@ struct Run<'a, O: Objective> {
     /// The particle whose personal best is the global best, if any.
     owner: Option<usize>,
     scratch: Vec<f64>,
-    /// The `2·n·d` random words of one buffered move, and what computes them.
+    /// The `n·d` random 64-bit words of one buffered move (`r1, r2` of a coordinate from the
+    /// two halves of one), and what computes them.
     draws: Vec<u64>,
     words: BulkWords,
     /// The per-dimension values of the buffered move repeated once per particle, so that
@@ -290,7 +291,7 @@ impl<'a, O: Objective> Run<'a, O> {
         let vmax: Vec<f64> = range.iter().map(|r| cfg.velocity_clamp * r).collect();
         let tiles = Tiles::new(n, &vmax, &slo, &shi);
         let rng = ChaCha8Rng::seed_from_u64(seed);
-        let words = BulkWords::new(&rng, 2 * n * d);
+        let words = BulkWords::new(&rng, n * d);
         let diagonal = range.iter().map(|r| r * r).sum::<f64>().sqrt();
         Self {
             cfg,
@@ -317,7 +318,7 @@ impl<'a, O: Objective> Run<'a, O> {
             gbest_f: f64::INFINITY,
             owner: None,
             scratch: vec![0.0; d],
-            draws: vec![0; 2 * n * d],
+            draws: vec![0; n * d],
             words,
             tiles,
             centroid: vec![0.0; d],
@@ -363,7 +364,9 @@ impl<'a, O: Objective> Run<'a, O> {
 
     /// The move for the clamp (`REFLECT = false`) and reflect edges. Their edge handling
     /// draws no random number, so every `r1, r2` of the step is drawn up front in one bulk
-    /// fill — the same numbers in the same order as one draw at a time — and the move is one
+    /// fill of 64-bit words, each the next two 32-bit draws (`r1` from the low half, `r2`
+    /// from the high half: the same numbers in the same order as one `next_u32` at a time,
+    /// [`unit_u32`]), and the move is one
     /// loop over all `n·d` coordinates (the per-dimension values tiled per particle), with
     /// selects instead of branches (particles cross the edges too irregularly for branch
     /// prediction).
@@ -397,8 +400,8 @@ impl<'a, O: Objective> Run<'a, O> {
                 .zip(&self.vmax)
                 .zip(self.slo.iter().zip(&self.shi));
             for (((((xj, vj), &pj), &gj), &vmax), (&lo, &hi)) in coords {
-                let r1 = rng.random::<f64>();
-                let r2 = rng.random::<f64>();
+                let r1 = unit_u32(rng.next_u32());
+                let r2 = unit_u32(rng.next_u32());
                 let mut vn = w * *vj + c1 * r1 * (pj - *xj) + c2 * r2 * (gj - *xj);
                 vn = vn.max(-vmax).min(vmax);
                 let mut xn = *xj + vn;
@@ -630,8 +633,9 @@ impl Tiles {
 
 impl Tiles {
     /// The clamp (`REFLECT = false`) or reflect move of every coordinate: positions `x`,
-    /// velocities `v`, personal bests `p` (all `n·d`, point-major) and the `2·n·d` random
-    /// words `r` (`r1, r2` of each coordinate in turn); `wc = [w, c1, c2]`. On a CPU with
+    /// velocities `v`, personal bests `p` (all `n·d`, point-major) and the `n·d` random
+    /// words `r` (each coordinate's `r1` in the low half, `r2` in the high half);
+    /// `wc = [w, c1, c2]`. On a CPU with
     /// AVX-512 (F, DQ, VL) the same loop runs compiled for it, eight coordinates at a time;
     /// the compiler keeps every IEEE-754 operation as written (it never fuses a multiply and
     /// an add), so both give the same bits.
@@ -680,11 +684,11 @@ impl Tiles {
         [w, c1, c2]: [f64; 3],
     ) {
         let len = x.len();
-        let (v, p, r) = (&mut v[..len], &p[..len], &r[..2 * len]);
+        let (v, p, r) = (&mut v[..len], &p[..len], &r[..len]);
         let (gbest, vmax) = (&self.gbest[..len], &self.vmax[..len]);
         let (slo, shi) = (&self.slo[..len], &self.shi[..len]);
         for k in 0..len {
-            let (r1, r2) = (unit_f64(r[2 * k]), unit_f64(r[2 * k + 1]));
+            let (r1, r2) = (unit_u32(r[k] as u32), unit_u32((r[k] >> 32) as u32));
             let (xk, vk, pk, gk) = (x[k], v[k], p[k], gbest[k]);
             let (vm, lo, hi) = (vmax[k], slo[k], shi[k]);
             let vn = w * vk + c1 * r1 * (pk - xk) + c2 * r2 * (gk - xk);
@@ -707,11 +711,13 @@ impl Tiles {
     }
 }
 
-/// A word as `rng.random::<f64>()` turns it into a number in `[0, 1)` (the top 53 bits).
+/// A 32-bit draw as the coefficient `r ∈ [0, 1)` of the move: `word · 2⁻³²`, exact (a
+/// coefficient's resolution of 2⁻³² is far below anything the swarm resolves, and it halves
+/// the random words per move against 53-bit draws).
 #[inline(always)]
-fn unit_f64(word: u64) -> f64 {
-    const SCALE: f64 = 1.0 / (1u64 << 53) as f64;
-    SCALE * (word >> 11) as f64
+fn unit_u32(word: u32) -> f64 {
+    const SCALE: f64 = 1.0 / (1u64 << 32) as f64;
+    SCALE * f64::from(word)
 }
 
 /// NaN becomes +∞; in penalty mode adds `penalty` per coordinate outside `[lo, hi]`.
@@ -747,32 +753,28 @@ fn inside(x: &[f64], lo: &[f64], hi: &[f64]) -> bool {
 mod tests {
     use super::*;
 
-    /// `unit_f64` gives the numbers `rng.random::<f64>()` gives for the same words (so the
-    /// buffered move draws what one draw at a time would), and `(word >> 11) · 2⁻⁵³` at the
-    /// edges.
+    /// The two halves of a 64-bit word are the next two 32-bit draws (low half first), at
+    /// every alignment within the generator's blocks, so the buffered move draws what one
+    /// `next_u32` at a time would; `unit_u32` is `word / 2³²`, below 1.
     #[test]
-    fn unit_f64_is_rands_conversion() {
-        let mut words = ChaCha8Rng::seed_from_u64(11);
-        let mut floats = words.clone();
-        for _ in 0..10_000 {
-            let w: u64 = words.random();
-            let f: f64 = floats.random();
-            assert_eq!(unit_f64(w).to_bits(), f.to_bits(), "word {w:#x}");
+    fn word_halves_are_two_u32_draws() {
+        for skip in 0..3 {
+            let mut words = ChaCha8Rng::seed_from_u64(11);
+            for _ in 0..skip {
+                words.next_u32();
+            }
+            let mut halves = words.clone();
+            for _ in 0..10_000 {
+                let w = words.next_u64();
+                assert_eq!(w as u32, halves.next_u32());
+                assert_eq!((w >> 32) as u32, halves.next_u32());
+            }
         }
-        let edges = [
-            0,
-            1 << 11,
-            (1 << 11) - 1,
-            1 << 43,
-            (1 << 43) - 1,
-            u64::MAX,
-            1 << 63,
-        ];
-        for w in edges {
-            let plain = (w >> 11) as f64 / (1u64 << 53) as f64;
-            assert_eq!(unit_f64(w).to_bits(), plain.to_bits(), "word {w:#x}");
+        for w in [0, 1, 1 << 31, u32::MAX - 1, u32::MAX] {
+            let plain = f64::from(w) / 4_294_967_296.0;
+            assert_eq!(unit_u32(w).to_bits(), plain.to_bits(), "word {w:#x}");
         }
-        assert!(unit_f64(u64::MAX) < 1.0);
+        assert!(unit_u32(u32::MAX) < 1.0);
     }
 
     /// The move compiled for AVX-512 (when this CPU has it) gives the bits of the portable
@@ -794,7 +796,7 @@ mod tests {
             let mut x: Vec<f64> = (0..len).map(|_| 6.0 * rng.random::<f64>() - 3.0).collect();
             let mut v: Vec<f64> = (0..len).map(|_| 4.0 * rng.random::<f64>() - 2.0).collect();
             let p: Vec<f64> = (0..len).map(|_| 6.0 * rng.random::<f64>() - 3.0).collect();
-            let r: Vec<u64> = (0..2 * len).map(|_| rng.random()).collect();
+            let r: Vec<u64> = (0..len).map(|_| rng.random()).collect();
             v[0] = f64::NAN;
             if len > 3 {
                 x[3] = 1e300;

@@ -1,6 +1,6 @@
 //! The random words of a buffered move: `rand_chacha`'s ChaCha8 stream, in bulk.
 //!
-//! The clamp and reflect moves draw all `2·n·d` words of a step up front
+//! The clamp and reflect moves draw all `n·d` 64-bit words of a step up front
 //! (`swarm.rs`). On a CPU with AVX-512 F those words are computed here, four ChaCha8
 //! blocks per 512-bit register with the rotations as single instructions, straight from
 //! the generator's key, stream and word position, after which the generator is moved past
