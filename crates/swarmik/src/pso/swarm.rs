@@ -256,8 +256,9 @@ struct Run<'a, O: Objective> {
     /// The particle whose personal best is the global best, if any.
     owner: Option<usize>,
     scratch: Vec<f64>,
-    /// The `n·d` random 64-bit words of one buffered move (`r1, r2` of a coordinate from the
-    /// two halves of one), and what computes them.
+    /// Random 64-bit words drawn in bulk, and what computes them: the `2·n·d` of the
+    /// initialisation (`x` and `v` of each coordinate), then the `n·d` of each buffered move
+    /// (`r1, r2` of a coordinate from the two halves of one).
     draws: Vec<u64>,
     words: BulkWords,
     /// The per-dimension values of the buffered move repeated once per particle, so that
@@ -291,7 +292,7 @@ impl<'a, O: Objective> Run<'a, O> {
         let vmax: Vec<f64> = range.iter().map(|r| cfg.velocity_clamp * r).collect();
         let tiles = Tiles::new(n, &vmax, &slo, &shi);
         let rng = ChaCha8Rng::seed_from_u64(seed);
-        let words = BulkWords::new(&rng, n * d);
+        let words = BulkWords::new(&rng, 2 * n * d);
         let diagonal = range.iter().map(|r| r * r).sum::<f64>().sqrt();
         Self {
             cfg,
@@ -318,7 +319,7 @@ impl<'a, O: Objective> Run<'a, O> {
             gbest_f: f64::INFINITY,
             owner: None,
             scratch: vec![0.0; d],
-            draws: vec![0; n * d],
+            draws: vec![0; 2 * n * d],
             words,
             tiles,
             centroid: vec![0.0; d],
@@ -332,15 +333,17 @@ impl<'a, O: Objective> Run<'a, O> {
         }
     }
 
-    /// `x ~ U(lo, hi)`, `v ~ U(−v_max, v_max)`, evaluate, set the bests.
+    /// `x ~ U(lo, hi)`, `v ~ U(−v_max, v_max)`, evaluate, set the bests. The `2·n·d` draws
+    /// (`x` then `v` of each coordinate, particle by particle, each `rng.random::<f64>()`)
+    /// come from one bulk fill: the same numbers in the same order ([`unit_f64`]).
     fn initialise(&mut self) {
         let d = self.d;
-        for i in 0..self.n {
-            for j in 0..d {
-                let k = i * d + j;
-                self.x[k] = self.lo[j] + self.range[j] * self.rng.random::<f64>();
-                self.v[k] = self.vmax[j] * (2.0 * self.rng.random::<f64>() - 1.0);
-            }
+        self.words.fill(&mut self.rng, &mut self.draws);
+        let pairs = self.draws.chunks_exact(2);
+        for (k, w) in pairs.enumerate().take(self.n * d) {
+            let j = k % d;
+            self.x[k] = self.lo[j] + self.range[j] * unit_f64(w[0]);
+            self.v[k] = self.vmax[j] * (2.0 * unit_f64(w[1]) - 1.0);
         }
         self.evaluate_swarm();
         if self.update_bests() {
@@ -371,15 +374,11 @@ impl<'a, O: Objective> Run<'a, O> {
     /// selects instead of branches (particles cross the edges too irregularly for branch
     /// prediction).
     fn move_buffered<const REFLECT: bool>(&mut self, w: f64, c1: f64, c2: f64) {
-        self.words.fill(&mut self.rng, &mut self.draws);
+        let draws = &mut self.draws[..self.n * self.d];
+        self.words.fill(&mut self.rng, draws);
         self.tiles.set_gbest(&self.gbest);
-        self.tiles.move_all::<REFLECT>(
-            &mut self.x,
-            &mut self.v,
-            &self.pbest,
-            &self.draws,
-            [w, c1, c2],
-        );
+        self.tiles
+            .move_all::<REFLECT>(&mut self.x, &mut self.v, &self.pbest, draws, [w, c1, c2]);
     }
 
     /// The move for the re-sampling edge, whose re-draws interleave with `r1, r2`.
@@ -711,6 +710,13 @@ impl Tiles {
     }
 }
 
+/// A word as `rng.random::<f64>()` turns it into a number in `[0, 1)` (the top 53 bits).
+#[inline(always)]
+fn unit_f64(word: u64) -> f64 {
+    const SCALE: f64 = 1.0 / (1u64 << 53) as f64;
+    SCALE * (word >> 11) as f64
+}
+
 /// A 32-bit draw as the coefficient `r ∈ [0, 1)` of the move: `word · 2⁻³²`, exact (a
 /// coefficient's resolution of 2⁻³² is far below anything the swarm resolves, and it halves
 /// the random words per move against 53-bit draws).
@@ -752,6 +758,37 @@ fn inside(x: &[f64], lo: &[f64], hi: &[f64]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `unit_f64` gives the numbers `rng.random::<f64>()` gives for the same words (so the
+    /// bulk initialisation draws what one draw at a time would), and `(word >> 11) · 2⁻⁵³`
+    /// at the edges.
+    #[test]
+    fn unit_f64_is_rands_conversion() {
+        let mut words = ChaCha8Rng::seed_from_u64(11);
+        let mut floats = words.clone();
+        for _ in 0..10_000 {
+            let w: u64 = words.random();
+            let f: f64 = floats.random();
+            assert_eq!(unit_f64(w).to_bits(), f.to_bits(), "word {w:#x}");
+        }
+        for w in [0, 1 << 11, (1 << 11) - 1, 1 << 43, u64::MAX, 1 << 63] {
+            let plain = (w >> 11) as f64 / (1u64 << 53) as f64;
+            assert_eq!(unit_f64(w).to_bits(), plain.to_bits(), "word {w:#x}");
+        }
+        assert!(unit_f64(u64::MAX) < 1.0);
+        // A bulk fill of 64-bit words is one `next_u64` after another, at every alignment.
+        for skip in 0..3 {
+            let mut bulk = ChaCha8Rng::seed_from_u64(12);
+            for _ in 0..skip {
+                bulk.next_u32();
+            }
+            let mut one = bulk.clone();
+            let mut w = vec![0u64; 1001];
+            bulk.fill(&mut w[..]);
+            assert!(w.iter().all(|&w| w == one.next_u64()), "skip {skip}");
+            assert_eq!(bulk.next_u32(), one.next_u32());
+        }
+    }
 
     /// The two halves of a 64-bit word are the next two 32-bit draws (low half first), at
     /// every alignment within the generator's blocks, so the buffered move draws what one
