@@ -17,7 +17,7 @@ use super::mutation::{standard_normal, MutationConfig, StagnationDetector};
 use super::objective::Objective;
 use super::observer::{IterationState, NoObserver, Observer};
 use super::polish::{NoPolish, Polish};
-use super::words::BulkWords;
+use super::words::RunRng;
 use crate::error::{Error, Result};
 
 /// Why a run stopped.
@@ -231,7 +231,8 @@ struct Run<'a, O: Objective> {
     cfg: &'a SwarmConfig,
     obj: &'a O,
     ws: &'a mut O::Workspace,
-    rng: ChaCha8Rng,
+    /// The run's generator, with its bulk fills.
+    rng: RunRng,
     n: usize,
     d: usize,
     edge: Edge,
@@ -256,11 +257,10 @@ struct Run<'a, O: Objective> {
     /// The particle whose personal best is the global best, if any.
     owner: Option<usize>,
     scratch: Vec<f64>,
-    /// Random 64-bit words drawn in bulk, and what computes them: the `2·n·d` of the
-    /// initialisation (`x` and `v` of each coordinate), then the `n·d` of each buffered move
-    /// (`r1, r2` of a coordinate from the two halves of one).
+    /// Random 64-bit words drawn in bulk: the `2·n·d` of the initialisation (`x` and `v` of
+    /// each coordinate), then the `n·d` of each buffered move (`r1, r2` of a coordinate from
+    /// the two halves of one).
     draws: Vec<u64>,
-    words: BulkWords,
     /// The per-dimension values of the buffered move repeated once per particle, so that
     /// the move runs as one loop over all `n·d` coordinates.
     tiles: Tiles,
@@ -291,8 +291,7 @@ impl<'a, O: Objective> Run<'a, O> {
         let shi: Vec<f64> = hi.iter().zip(&range).map(|(h, r)| h + widen * r).collect();
         let vmax: Vec<f64> = range.iter().map(|r| cfg.velocity_clamp * r).collect();
         let tiles = Tiles::new(n, &vmax, &slo, &shi);
-        let rng = ChaCha8Rng::seed_from_u64(seed);
-        let words = BulkWords::new(&rng, 2 * n * d);
+        let rng = RunRng::new(ChaCha8Rng::seed_from_u64(seed), 2 * n * d);
         let diagonal = range.iter().map(|r| r * r).sum::<f64>().sqrt();
         Self {
             cfg,
@@ -320,7 +319,6 @@ impl<'a, O: Objective> Run<'a, O> {
             owner: None,
             scratch: vec![0.0; d],
             draws: vec![0; 2 * n * d],
-            words,
             tiles,
             centroid: vec![0.0; d],
             order: (0..n).collect(),
@@ -338,7 +336,7 @@ impl<'a, O: Objective> Run<'a, O> {
     /// come from one bulk fill: the same numbers in the same order ([`unit_f64`]).
     fn initialise(&mut self) {
         let d = self.d;
-        self.words.fill(&mut self.rng, &mut self.draws);
+        self.rng.fill(&mut self.draws);
         let pairs = self.draws.chunks_exact(2);
         for (k, w) in pairs.enumerate().take(self.n * d) {
             let j = k % d;
@@ -375,7 +373,7 @@ impl<'a, O: Objective> Run<'a, O> {
     /// prediction).
     fn move_buffered<const REFLECT: bool>(&mut self, w: f64, c1: f64, c2: f64) {
         let draws = &mut self.draws[..self.n * self.d];
-        self.words.fill(&mut self.rng, draws);
+        self.rng.fill(draws);
         self.tiles.set_gbest(&self.gbest);
         self.tiles
             .move_all::<REFLECT>(&mut self.x, &mut self.v, &self.pbest, draws, [w, c1, c2]);
@@ -384,7 +382,7 @@ impl<'a, O: Objective> Run<'a, O> {
     /// The move for the re-sampling edge, whose re-draws interleave with `r1, r2`.
     fn move_resample(&mut self, w: f64, c1: f64, c2: f64) {
         let d = self.d;
-        let rng = &mut self.rng;
+        let rng = self.rng.rng();
         let rows = self
             .x
             .chunks_exact_mut(d)
@@ -521,8 +519,9 @@ impl<'a, O: Objective> Run<'a, O> {
             let i = self.order[r];
             for j in 0..d {
                 let k = i * d + j;
-                self.x[k] = self.lo[j] + self.range[j] * self.rng.random::<f64>();
-                self.v[k] = self.vmax[j] * (2.0 * self.rng.random::<f64>() - 1.0);
+                let rng = self.rng.rng();
+                self.x[k] = self.lo[j] + self.range[j] * rng.random::<f64>();
+                self.v[k] = self.vmax[j] * (2.0 * rng.random::<f64>() - 1.0);
             }
             if m.reset_pbest {
                 self.pbest[i * d..(i + 1) * d].copy_from_slice(&self.x[i * d..(i + 1) * d]);
@@ -540,7 +539,7 @@ impl<'a, O: Objective> Run<'a, O> {
                 }
             }
             for j in 0..d {
-                let step = sigma * self.range[j] * standard_normal(&mut self.rng);
+                let step = sigma * self.range[j] * standard_normal(self.rng.rng());
                 self.scratch[j] = (self.gbest[j] + step).max(self.slo[j]).min(self.shi[j]);
             }
             let mut out = [f64::INFINITY];

@@ -1,13 +1,15 @@
-//! The random words of a buffered move: `rand_chacha`'s ChaCha8 stream, in bulk.
+//! A run's random stream: `rand_chacha`'s ChaCha8 generator, with its bulk fills computed in
+//! bulk.
 //!
-//! The clamp and reflect moves draw all `n·d` 64-bit words of a step up front
-//! (`swarm.rs`). On a CPU with AVX-512 F those words are computed here, four ChaCha8
-//! blocks per 512-bit register with the rotations as single instructions, straight from
-//! the generator's key, stream and word position, after which the generator is moved past
-//! them (`set_word_pos`); elsewhere they come from `Rng::fill`. Both give the same words:
-//! ChaCha8 is a fixed function of (key, stream, block counter), and the unit tests compare
-//! the two word for word, at odd word positions and across the counter's 32-bit carry, and
-//! check that the generator continues identically afterwards. `rand_chacha` stays the
+//! The initialisation and the clamp and reflect moves draw all their words up front
+//! (`swarm.rs`). On a CPU with AVX-512 F those words are computed here, four ChaCha8 blocks
+//! per 512-bit register with the rotations as single instructions, straight from the
+//! generator's key, stream and word position; elsewhere they come from `Rng::fill`. Both give
+//! the same words: ChaCha8 is a fixed function of (key, stream, block counter), and the unit
+//! tests compare the two word for word, at odd word positions and across the counter's
+//! 32-bit carry. Moving the generator past the words (`set_word_pos`) makes it compute a
+//! buffer of blocks again, so that is put off until the generator itself is next used
+//! ([`RunRng::rng`]): consecutive bulk fills never touch it. `rand_chacha` stays the
 //! generator of record (seeding, seeking, every other draw).
 
 use rand::Rng;
@@ -17,23 +19,26 @@ use rand_chacha::ChaCha8Rng;
 #[cfg(target_arch = "x86_64")]
 const BLOCK_WORDS: usize = 16;
 
-/// Fills `out` with the next `out.len()` 64-bit words of `rng`, exactly as `rng.fill(out)`
-/// does, and leaves `rng` where that leaves it.
-pub(crate) struct BulkWords {
-    /// The generator's key, as eight little-endian words (fixed for a run).
+/// A run's generator and the bulk fills drawn from it.
+pub(crate) struct RunRng {
+    rng: ChaCha8Rng,
+    /// Where the generator's stream really is, when bulk fills have moved past the position
+    /// the generator itself is at.
+    pending: Option<u128>,
+    /// The generator's key, as eight little-endian words.
     #[cfg(target_arch = "x86_64")]
     key: [u32; 8],
     /// Whole blocks of keystream covering the words of one fill.
     #[cfg(target_arch = "x86_64")]
     scratch: Vec<u32>,
-    /// Whether the CPU has AVX-512 F (else `fill` is `Rng::fill`).
+    /// Whether the CPU has AVX-512 F (else fills are `Rng::fill`).
     #[cfg(target_arch = "x86_64")]
     avx512: bool,
 }
 
-impl BulkWords {
-    /// For fills of up to `words` 64-bit words from `rng`'s key.
-    pub(crate) fn new(rng: &ChaCha8Rng, words: usize) -> Self {
+impl RunRng {
+    /// The stream of `rng` from where it is, for bulk fills of up to `words` 64-bit words.
+    pub(crate) fn new(rng: ChaCha8Rng, words: usize) -> Self {
         #[cfg(target_arch = "x86_64")]
         {
             let seed = rng.get_seed();
@@ -55,6 +60,8 @@ impl BulkWords {
                 0
             };
             Self {
+                rng,
+                pending: None,
                 key,
                 scratch: vec![0; len],
                 avx512,
@@ -62,46 +69,50 @@ impl BulkWords {
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
-            let _ = (rng, words);
-            Self {}
+            let _ = words;
+            Self { rng, pending: None }
         }
     }
 
-    /// `rng.fill(out)`, computed in bulk where the CPU allows.
-    pub(crate) fn fill(&mut self, rng: &mut ChaCha8Rng, out: &mut [u64]) {
+    /// The generator, at the stream position after every fill so far.
+    #[inline]
+    pub(crate) fn rng(&mut self) -> &mut ChaCha8Rng {
+        if let Some(pos) = self.pending.take() {
+            self.rng.set_word_pos(pos);
+        }
+        &mut self.rng
+    }
+
+    /// The next `out.len()` 64-bit words of the stream, exactly as `rng().fill(out)` gives
+    /// them, computed in bulk where the CPU allows.
+    pub(crate) fn fill(&mut self, out: &mut [u64]) {
         #[cfg(target_arch = "x86_64")]
         if self.avx512 {
-            debug_assert!(
-                rng.get_seed()
-                    .chunks_exact(4)
-                    .zip(&self.key)
-                    .all(|(b, k)| { u32::from_le_bytes([b[0], b[1], b[2], b[3]]) == *k }),
-                "BulkWords used with another generator than the one it was made for"
-            );
-            let pos = rng.get_word_pos();
+            let pos = match self.pending {
+                Some(pos) => pos,
+                None => self.rng.get_word_pos(),
+            };
             let first_block = (pos / BLOCK_WORDS as u128) as u64;
             let offset = (pos % BLOCK_WORDS as u128) as usize;
             let words = 2 * out.len();
             let groups = (offset + words).div_ceil(4 * BLOCK_WORDS);
-            if 4 * BLOCK_WORDS * groups > self.scratch.len() {
-                // Longer than the fills this was sized for.
-                rng.fill(out);
+            if 4 * BLOCK_WORDS * groups <= self.scratch.len() {
+                let stream = self.rng.get_stream();
+                // SAFETY: the CPU has AVX-512 F (checked in `new`).
+                #[allow(unsafe_code)]
+                unsafe {
+                    avx512::blocks(&self.key, stream, first_block, groups, &mut self.scratch)
+                };
+                let src = &self.scratch[offset..offset + words];
+                for (o, pair) in out.iter_mut().zip(src.chunks_exact(2)) {
+                    *o = u64::from(pair[0]) | (u64::from(pair[1]) << 32);
+                }
+                self.pending = Some(pos + words as u128);
                 return;
             }
-            let stream = rng.get_stream();
-            // SAFETY: the CPU has AVX-512 F (checked in `new`).
-            #[allow(unsafe_code)]
-            unsafe {
-                avx512::blocks(&self.key, stream, first_block, groups, &mut self.scratch)
-            };
-            let src = &self.scratch[offset..offset + words];
-            for (o, pair) in out.iter_mut().zip(src.chunks_exact(2)) {
-                *o = u64::from(pair[0]) | (u64::from(pair[1]) << 32);
-            }
-            rng.set_word_pos(pos + words as u128);
-            return;
+            // Longer than the fills this was sized for: the generator's own fill.
         }
-        rng.fill(out);
+        self.rng().fill(out);
     }
 }
 
@@ -199,7 +210,7 @@ mod avx512 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
+    use rand::{RngCore, SeedableRng};
 
     /// The bulk words equal `rng.fill`'s, and the generator continues identically, from
     /// word positions at every offset within a block, across the counter's 32-bit carry,
@@ -210,53 +221,44 @@ mod tests {
             let base = ChaCha8Rng::seed_from_u64(seed);
             for start in [0u128, 1, 5, 15, 16, 17, 63, 64, 1001, (1u128 << 36) - 40] {
                 for len in [1usize, 2, 7, 8, 31, 32, 33, 240, 480] {
-                    let mut a = base.clone();
-                    a.set_word_pos(start);
-                    let mut b = a.clone();
-                    let mut bulk = BulkWords::new(&a, 480);
+                    let mut b = base.clone();
+                    b.set_word_pos(start);
+                    let mut a = RunRng::new(b.clone(), 480);
                     let mut wa = vec![0u64; len];
                     let mut wb = vec![0u64; len];
-                    bulk.fill(&mut a, &mut wa);
+                    a.fill(&mut wa);
                     b.fill(&mut wb[..]);
                     assert_eq!(wa, wb, "seed {seed}, start {start}, len {len}");
-                    assert_eq!(a.get_word_pos(), b.get_word_pos());
+                    assert_eq!(a.rng().get_word_pos(), b.get_word_pos());
                     for _ in 0..40 {
-                        assert_eq!(a.random::<u64>(), b.random::<u64>());
+                        assert_eq!(a.rng().random::<u64>(), b.random::<u64>());
                     }
                 }
             }
         }
     }
 
-    /// A fill from another generator than the one the words were made for is caught (in
-    /// debug builds; on a CPU without AVX-512 the words come from that generator anyway).
-    #[test]
-    #[cfg(debug_assertions)]
-    fn another_generator_is_caught() {
-        let a = ChaCha8Rng::seed_from_u64(1);
-        let mut b = ChaCha8Rng::seed_from_u64(2);
-        let mut bulk = BulkWords::new(&a, 8);
-        let mut w = [0u64; 8];
-        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            bulk.fill(&mut b, &mut w);
-        }))
-        .is_err();
-        assert_eq!(caught, crate::cpu::has_avx512f());
-    }
-
-    /// Each call continues where the last one ended, as repeated fills do.
+    /// Each fill continues where the last one ended, whether or not the generator was used
+    /// in between (as the initialisation, the moves and the mutation do), and fills longer
+    /// than the size given fall back to the generator's own.
     #[test]
     fn consecutive_fills_continue_the_stream() {
-        let mut a = ChaCha8Rng::seed_from_u64(11);
-        let mut b = a.clone();
-        let mut bulk = BulkWords::new(&a, 480);
+        let mut b = ChaCha8Rng::seed_from_u64(11);
+        let mut a = RunRng::new(b.clone(), 240);
         let (mut wa, mut wb) = (vec![0u64; 480], vec![0u64; 480]);
-        for step in 0..50 {
-            bulk.fill(&mut a, &mut wa);
-            b.fill(&mut wb[..]);
-            assert_eq!(wa, wb, "step {step}");
-            // Other draws in between, as initialisation and mutation make.
-            assert_eq!(a.random::<f64>().to_bits(), b.random::<f64>().to_bits());
+        for step in 0..60 {
+            let len = [240, 17, 480, 1][step % 4];
+            a.fill(&mut wa[..len]);
+            b.fill(&mut wb[..len]);
+            assert_eq!(wa[..len], wb[..len], "step {step}");
+            if step % 3 == 0 {
+                assert_eq!(
+                    a.rng().random::<f64>().to_bits(),
+                    b.random::<f64>().to_bits()
+                );
+                assert_eq!(a.rng().next_u32(), b.next_u32());
+            }
         }
+        assert_eq!(a.rng().get_word_pos(), b.get_word_pos());
     }
 }
