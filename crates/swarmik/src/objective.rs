@@ -19,6 +19,8 @@ use serde::{Deserialize, Serialize};
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;
+#[cfg(target_arch = "x86_64")]
+mod avx512;
 
 /// Physical success tolerances, in SI units (converted through the robot's unit when used).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -89,6 +91,9 @@ pub struct PoseObjective<'a> {
     orientation_on: Vec<f64>,
     /// Whether the CPU has AVX2 (the chunk fitness then runs in `objective/avx2.rs`).
     avx2: bool,
+    /// Whether the CPU has AVX-512 F and DQ (the fitness of a chunk pair then runs in
+    /// `objective/avx512.rs`).
+    avx512: bool,
     /// A fitness above this cannot meet the tolerances (see [`goal_fitness_bound`]).
     goal_bound: f64,
 }
@@ -146,6 +151,7 @@ impl<'a> PoseObjective<'a> {
             orientation_on,
             goal,
             avx2: crate::cpu::has_avx2(),
+            avx512: crate::cpu::has_avx512(),
         })
     }
 
@@ -208,6 +214,20 @@ impl<'a> PoseObjective<'a> {
             return unsafe { avx2::chunk_fitness(self, poses) };
         }
         self.chunk_fitness_lanes(poses)
+    }
+
+    /// The fitness of two chunks, lanes 0–3 from `lo` and 4–7 from `hi`: with AVX-512 in
+    /// `objective/avx512.rs`, else two [`PoseObjective::chunk_fitness`]; the same bits.
+    #[inline(always)]
+    #[allow(unsafe_code)]
+    fn pair_fitness(&self, lo: &ChunkPoses<'_>, hi: &ChunkPoses<'_>) -> [f64; 2 * LANES] {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx512 {
+            // SAFETY: `self.avx512` is set only when the CPU has AVX-512 F and DQ.
+            return unsafe { avx512::pair_fitness(self, lo, hi) };
+        }
+        let (a, b) = (self.chunk_fitness(lo), self.chunk_fitness(hi));
+        std::array::from_fn(|l| if l < LANES { a[l] } else { b[l - LANES] })
     }
 
     /// The portable chunk fitness (which the compiler leaves mostly scalar: `atan2`'s octant
@@ -369,10 +389,17 @@ impl Objective for PoseObjective<'_> {
     fn evaluate(&self, ws: &mut PoseWorkspace, xs: &[f64], out: &mut [f64]) {
         // The fitness of `fitness_of`, computed on the batch FK's lanes directly (the same
         // operations in the same order, so the same bits, without unpacking into frames).
-        ws.batch.eval_lanes(self.robot, xs, |start, m, poses| {
-            let f = self.chunk_fitness(poses);
-            out[start..start + m].copy_from_slice(&f[..m]);
-        });
+        ws.batch
+            .eval_lane_pairs(self.robot, xs, |start, m, lo, hi| match hi {
+                Some(hi) => {
+                    let f = self.pair_fitness(lo, hi);
+                    out[start..start + m].copy_from_slice(&f[..m]);
+                }
+                None => {
+                    let f = self.chunk_fitness(lo);
+                    out[start..start + m].copy_from_slice(&f[..m]);
+                }
+            });
     }
 
     fn goal_reached(&self, ws: &mut PoseWorkspace, x: &[f64], f: f64) -> bool {

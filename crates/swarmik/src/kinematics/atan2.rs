@@ -187,6 +187,89 @@ pub(crate) mod avx2 {
     }
 }
 
+/// [`atan2`] on eight lanes at once, written with AVX-512 intrinsics for the swarm's fitness
+/// (`objective.rs`): the operations of the AVX2 version, with masks for its selects. A unit
+/// test checks it against the scalar function bit for bit.
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx512 {
+    #![allow(unsafe_code)]
+    use super::*;
+    use std::arch::x86_64::*;
+
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn splat(v: f64) -> __m512d {
+        _mm512_set1_pd(v)
+    }
+
+    /// `if mask { a } else { b }` lane by lane.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn select(mask: __mmask8, a: __m512d, b: __m512d) -> __m512d {
+        _mm512_mask_blend_pd(mask, b, a)
+    }
+
+    /// `atan2(y, x)` of each lane. Only callable where the CPU has AVX-512 F and DQ.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn atan2(y: __m512d, x: __m512d) -> __m512d {
+        let sign = splat(-0.0);
+        let (a, b) = (_mm512_andnot_pd(sign, x), _mm512_andnot_pd(sign, y));
+        let low = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(b, _mm512_mul_pd(splat(TAN_PI_8), a));
+        let high = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(b, _mm512_mul_pd(splat(TAN_3PI_8), a));
+        let inf = splat(f64::INFINITY);
+        let both_inf =
+            _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(a, inf) & _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(b, inf);
+        let num = select(
+            low,
+            b,
+            select(high, _mm512_xor_pd(a, sign), _mm512_sub_pd(b, a)),
+        );
+        let den = select(low, a, select(high, b, _mm512_add_pd(b, a)));
+        let zero = _mm512_setzero_pd();
+        let no_quotient = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(den, zero) | both_inf;
+        let u = select(no_quotient, zero, _mm512_div_pd(num, den));
+        let neg = _mm512_movepi64_mask(_mm512_castpd_si512(x));
+        let (low, high) = (low & !both_inf, high & !both_inf);
+        let base = |lo0: f64, lo_neg: f64, hi: f64, mid: f64, mid_neg: f64| {
+            let for_low = select(neg, splat(lo_neg), splat(lo0));
+            let for_mid = select(neg, splat(mid_neg), splat(mid));
+            select(low, for_low, select(high, splat(hi), for_mid))
+        };
+        let base_hi = base(0.0, PI_HI, PIO2_HI, PIO4_HI, PI3O4_HI);
+        let base_lo = base(0.0, PI_LO, PIO2_LO, PIO4_LO, PI3O4_LO);
+        let u = _mm512_xor_pd(u, _mm512_and_pd(x, sign));
+        let z = _mm512_mul_pd(u, u);
+        let horner = |acc: __m512d, c: f64| _mm512_add_pd(_mm512_mul_pd(acc, z), splat(c));
+        let p = horner(horner(horner(horner(splat(P[0]), P[1]), P[2]), P[3]), P[4]);
+        let q = horner(
+            horner(
+                horner(horner(_mm512_add_pd(z, splat(Q[0])), Q[1]), Q[2]),
+                Q[3],
+            ),
+            Q[4],
+        );
+        let ratio = _mm512_div_pd(_mm512_mul_pd(_mm512_mul_pd(u, z), p), q);
+        let t = _mm512_add_pd(base_hi, _mm512_add_pd(u, _mm512_add_pd(ratio, base_lo)));
+        let t = select(_mm512_cmp_pd_mask::<_CMP_UNORD_Q>(x, y), splat(f64::NAN), t);
+        _mm512_or_pd(_mm512_andnot_pd(sign, t), _mm512_and_pd(y, sign))
+    }
+
+    /// [`atan2`] of eight lanes given as arrays (for the tests). Only callable where the CPU
+    /// has AVX-512 F and DQ.
+    #[cfg(test)]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn atan2_lanes(y: &[f64; 8], x: &[f64; 8]) -> [f64; 8] {
+        let mut out = [0.0; 8];
+        // SAFETY: loads and stores eight f64 of arrays of eight.
+        unsafe {
+            let t = atan2(_mm512_loadu_pd(y.as_ptr()), _mm512_loadu_pd(x.as_ptr()));
+            _mm512_storeu_pd(out.as_mut_ptr(), t);
+        }
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -284,11 +367,11 @@ mod tests {
             assert!(atan2(y, x).is_nan());
         }
     }
-    /// The AVX2 lanes give the scalar function's bits, on random, wide-range, orientation
-    /// error and special arguments.
+    /// The AVX2 and AVX-512 lanes give the scalar function's bits, on random, wide-range,
+    /// near-octant-bound and special arguments.
     #[cfg(target_arch = "x86_64")]
     #[test]
-    fn avx2_lanes_equal_scalar_bit_for_bit() {
+    fn vector_lanes_equal_scalar_bit_for_bit() {
         if !crate::cpu::has_avx2() {
             eprintln!("this CPU has no AVX2: nothing to compare");
             return;
@@ -332,6 +415,31 @@ mod tests {
                     (x * k * (1.0 + 1e-15 * (rng.random::<f64>() - 0.5)), x)
                 }
             });
+        }
+        if crate::cpu::has_avx512() {
+            for c in pairs.chunks(8) {
+                let mut y = [0.5; 8];
+                let mut x = [0.5; 8];
+                for (l, &(yl, xl)) in c.iter().enumerate() {
+                    (y[l], x[l]) = (yl, xl);
+                }
+                // SAFETY: the CPU has AVX-512 F and DQ (checked above).
+                #[allow(unsafe_code)]
+                let got = unsafe { avx512::atan2_lanes(&y, &x) };
+                for l in 0..8 {
+                    let want = atan2(y[l], x[l]);
+                    assert!(
+                        got[l].to_bits() == want.to_bits() || (got[l].is_nan() && want.is_nan()),
+                        "AVX-512 atan2({:e}, {:e}): lanes {:e}, scalar {:e}",
+                        y[l],
+                        x[l],
+                        got[l],
+                        want
+                    );
+                }
+            }
+        } else {
+            eprintln!("this CPU has no AVX-512: only the AVX2 lanes are compared");
         }
         for c in pairs.chunks(4) {
             let mut y = [0.5; 4];

@@ -686,6 +686,18 @@ impl BatchFk {
         self.run(robot, qs, &mut visit);
     }
 
+    /// [`BatchFk::eval_lanes`] for visitors that take two chunks at once: where the CPU
+    /// evaluates eight joint vectors together (AVX-512), `visit(start, m, lo, Some(hi))` gets
+    /// joint vectors `start..start + m` (`LANES < m ≤ 2·LANES`) with lanes 0–3 in `lo` and
+    /// the rest in `hi`; every other chunk comes as `visit(start, m, poses, None)` with
+    /// `m ≤ LANES`, as in [`BatchFk::eval_lanes`].
+    pub fn eval_lane_pairs<F>(&mut self, robot: &Robot, qs: &[f64], visit: F)
+    where
+        F: FnMut(usize, usize, &ChunkPoses<'_>, Option<&ChunkPoses<'_>>),
+    {
+        self.run(robot, qs, &mut Pairs(visit));
+    }
+
     /// Panics if `robot` is not the robot this `BatchFk` was made for.
     fn check_robot(&self, robot: &Robot) {
         assert!(
@@ -793,14 +805,15 @@ impl BatchFk {
                 tooled: &self.ee_poses,
                 ees: &self.ees,
             };
-            visit.visit(start, m.min(LANES), &lo);
             if m > LANES {
                 let hi = ChunkPoses {
                     frames: &wide.frames_hi,
                     tooled: &wide.ee_poses_hi,
                     ees: &self.ees,
                 };
-                visit.visit(start + LANES, m - LANES, &hi);
+                visit.visit_pair(start, m, &lo, &hi);
+            } else {
+                visit.visit(start, m, &lo);
             }
             start += m;
         }
@@ -832,6 +845,31 @@ impl BatchFk {
 /// chunk loop).
 trait ChunkVisitor {
     fn visit(&mut self, start: usize, m: usize, poses: &ChunkPoses<'_>);
+    /// Joint vectors `start..start + m` (`LANES < m ≤ 2·LANES`), lanes 0–3 in `lo` and the
+    /// rest in `hi`: by default two visits.
+    #[inline(always)]
+    fn visit_pair(&mut self, start: usize, m: usize, lo: &ChunkPoses<'_>, hi: &ChunkPoses<'_>) {
+        self.visit(start, LANES, lo);
+        self.visit(start + LANES, m - LANES, hi);
+    }
+}
+
+/// [`BatchFk::eval_lane_pairs`]'s visitor.
+struct Pairs<F>(F);
+
+impl<F> ChunkVisitor for Pairs<F>
+where
+    F: FnMut(usize, usize, &ChunkPoses<'_>, Option<&ChunkPoses<'_>>),
+{
+    #[inline(always)]
+    fn visit(&mut self, start: usize, m: usize, poses: &ChunkPoses<'_>) {
+        (self.0)(start, m, poses, None)
+    }
+
+    #[inline(always)]
+    fn visit_pair(&mut self, start: usize, m: usize, lo: &ChunkPoses<'_>, hi: &ChunkPoses<'_>) {
+        (self.0)(start, m, lo, Some(hi))
+    }
 }
 
 impl<F: FnMut(usize, usize, &ChunkPoses<'_>)> ChunkVisitor for F {
