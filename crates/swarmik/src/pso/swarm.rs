@@ -425,17 +425,26 @@ impl<'a, O: Objective> Run<'a, O> {
         }
     }
 
-    /// Synchronous personal- and global-best update; returns whether gbest improved.
+    /// Synchronous personal- and global-best update; returns whether gbest improved. The
+    /// personal bests are updated with selects, not branches: which particles improve is
+    /// too irregular for branch prediction, and a row of `d` values is short.
     fn update_bests(&mut self) -> bool {
         let d = self.d;
         let mut best = None;
         let mut best_f = self.gbest_f;
-        for i in 0..self.n {
-            let fi = self.f[i];
-            if fi < self.pbest_f[i] {
-                self.pbest_f[i] = fi;
-                self.pbest[i * d..(i + 1) * d].copy_from_slice(&self.x[i * d..(i + 1) * d]);
+        let rows = self
+            .pbest
+            .chunks_exact_mut(d)
+            .zip(self.x.chunks_exact(d))
+            .zip(self.pbest_f.iter_mut().zip(&self.f));
+        for ((p, x), (pf, &fi)) in rows {
+            let better = fi < *pf;
+            *pf = if better { fi } else { *pf };
+            for (p, &x) in p.iter_mut().zip(x) {
+                *p = if better { x } else { *p };
             }
+        }
+        for (i, &fi) in self.f.iter().enumerate() {
             if fi < best_f {
                 best_f = fi;
                 best = Some(i);
@@ -621,10 +630,19 @@ impl Tiles {
         }
     }
 
-    /// Repeats the current global best once per particle.
+    /// Repeats the current global best once per particle: one row, then the filled part
+    /// copied onto the rest, doubling (a handful of copies rather than one per particle).
     fn set_gbest(&mut self, gbest: &[f64]) {
-        for row in self.gbest.chunks_exact_mut(gbest.len()) {
-            row.copy_from_slice(gbest);
+        let len = self.gbest.len();
+        if gbest.is_empty() || len < gbest.len() {
+            return;
+        }
+        self.gbest[..gbest.len()].copy_from_slice(gbest);
+        let mut filled = gbest.len();
+        while filled < len {
+            let n = filled.min(len - filled);
+            self.gbest.copy_within(..n, filled);
+            filled += n;
         }
     }
 }
