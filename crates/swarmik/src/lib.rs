@@ -24,6 +24,8 @@ pub mod pso;
 pub mod refine;
 pub mod robots;
 pub mod seed;
+#[cfg(target_arch = "x86_64")]
+mod simd;
 pub mod solutions;
 pub mod solve;
 pub mod track;

@@ -18,9 +18,9 @@ use crate::pso::Objective;
 use serde::{Deserialize, Serialize};
 
 #[cfg(target_arch = "x86_64")]
-mod avx2;
+mod lanes;
 #[cfg(target_arch = "x86_64")]
-mod avx512;
+use lanes::{avx2, avx512};
 
 /// Physical success tolerances, in SI units (converted through the robot's unit when used).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -89,10 +89,10 @@ pub struct PoseObjective<'a> {
     upper: Vec<f64>,
     /// 1.0 where the orientation term counts, 0.0 for position-only targets.
     orientation_on: Vec<f64>,
-    /// Whether the CPU has AVX2 (the chunk fitness then runs in `objective/avx2.rs`).
+    /// Whether the CPU has AVX2 (the chunk fitness then runs in `objective/lanes.rs`).
     avx2: bool,
     /// Whether the CPU has AVX-512 F and DQ (the fitness of a chunk pair then runs in
-    /// `objective/avx512.rs`).
+    /// `objective/lanes.rs`).
     avx512: bool,
     /// A fitness above this cannot meet the tolerances (see [`goal_fitness_bound`]).
     goal_bound: f64,
@@ -203,7 +203,7 @@ impl<'a> PoseObjective<'a> {
     }
 
     /// The fitness of each lane of one batch-FK chunk, `Σ_ee e_p + λ·e_R`, over every lane
-    /// (the padding lanes of a short chunk too): on a CPU with AVX2 in `objective/avx2.rs`,
+    /// (the padding lanes of a short chunk too): on a CPU with AVX2 in `objective/lanes.rs`,
     /// else here; both give the same bits.
     #[inline(always)]
     #[allow(unsafe_code)]
@@ -217,7 +217,7 @@ impl<'a> PoseObjective<'a> {
     }
 
     /// The fitness of two chunks, lanes 0–3 from `lo` and 4–7 from `hi`: with AVX-512 in
-    /// `objective/avx512.rs`, else two [`PoseObjective::chunk_fitness`]; the same bits.
+    /// `objective/lanes.rs`, else two [`PoseObjective::chunk_fitness`]; the same bits.
     #[inline(always)]
     #[allow(unsafe_code)]
     fn pair_fitness(&self, lo: &ChunkPoses<'_>, hi: &ChunkPoses<'_>) -> [f64; 2 * LANES] {

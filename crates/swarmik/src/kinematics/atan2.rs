@@ -98,176 +98,77 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     t.copysign(y)
 }
 
-/// [`atan2`] on four lanes at once, written with AVX2 intrinsics for the swarm's fitness
-/// (`objective.rs`): the same IEEE-754 operations in the same order, with the octant
-/// choices made by selects (the divisions and the polynomial run in every lane), so each
-/// lane has the bits of the scalar function; a unit test checks that.
+/// The body of the lane versions of [`atan2`], for the vector type `V` and the operations
+/// of `crate::simd::x4` or `x8` in scope, compiled for `$feature`: the same IEEE-754
+/// operations as the scalar function in the same order, with its octant choices made by
+/// selects (the divisions and the polynomial run in every lane), so each lane has the
+/// scalar function's bits; a unit test checks that.
 #[cfg(target_arch = "x86_64")]
-pub(crate) mod avx2 {
-    #![allow(unsafe_code)]
-    use super::*;
-    use std::arch::x86_64::*;
-
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn splat(v: f64) -> __m256d {
-        _mm256_set1_pd(v)
-    }
-
-    /// `if mask { a } else { b }` lane by lane (`mask` all ones or all zeros per lane).
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn select(mask: __m256d, a: __m256d, b: __m256d) -> __m256d {
-        _mm256_blendv_pd(b, a, mask)
-    }
-
-    /// `atan2(y, x)` of each lane. Only callable where the CPU has AVX2.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    pub(crate) fn atan2(y: __m256d, x: __m256d) -> __m256d {
-        let sign = splat(-0.0);
-        let (a, b) = (_mm256_andnot_pd(sign, x), _mm256_andnot_pd(sign, y));
-        let low = _mm256_cmp_pd::<_CMP_LE_OQ>(b, _mm256_mul_pd(splat(TAN_PI_8), a));
-        let high = _mm256_cmp_pd::<_CMP_GE_OQ>(b, _mm256_mul_pd(splat(TAN_3PI_8), a));
-        let inf = splat(f64::INFINITY);
-        let both_inf = _mm256_and_pd(
-            _mm256_cmp_pd::<_CMP_EQ_OQ>(a, inf),
-            _mm256_cmp_pd::<_CMP_EQ_OQ>(b, inf),
-        );
-        let num = select(
-            low,
-            b,
-            select(high, _mm256_xor_pd(a, sign), _mm256_sub_pd(b, a)),
-        );
-        let den = select(low, a, select(high, b, _mm256_add_pd(b, a)));
-        let zero = _mm256_setzero_pd();
-        let no_quotient = _mm256_or_pd(_mm256_cmp_pd::<_CMP_EQ_OQ>(den, zero), both_inf);
-        let u = select(no_quotient, zero, _mm256_div_pd(num, den));
-        // `neg` is the sign bit of x, which is what `blendv` reads.
-        let (low, high) = (
-            _mm256_andnot_pd(both_inf, low),
-            _mm256_andnot_pd(both_inf, high),
-        );
-        let base = |lo0: f64, lo_neg: f64, hi: f64, mid: f64, mid_neg: f64| {
-            let for_low = _mm256_blendv_pd(splat(lo0), splat(lo_neg), x);
-            let for_mid = _mm256_blendv_pd(splat(mid), splat(mid_neg), x);
-            select(low, for_low, select(high, splat(hi), for_mid))
-        };
-        let base_hi = base(0.0, PI_HI, PIO2_HI, PIO4_HI, PI3O4_HI);
-        let base_lo = base(0.0, PI_LO, PIO2_LO, PIO4_LO, PI3O4_LO);
-        let u = _mm256_xor_pd(u, _mm256_and_pd(x, sign));
-        let z = _mm256_mul_pd(u, u);
-        let horner = |acc: __m256d, c: f64| _mm256_add_pd(_mm256_mul_pd(acc, z), splat(c));
-        let p = horner(horner(horner(horner(splat(P[0]), P[1]), P[2]), P[3]), P[4]);
-        let q = horner(
-            horner(
-                horner(horner(_mm256_add_pd(z, splat(Q[0])), Q[1]), Q[2]),
-                Q[3],
-            ),
-            Q[4],
-        );
-        let ratio = _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(u, z), p), q);
-        let t = _mm256_add_pd(base_hi, _mm256_add_pd(u, _mm256_add_pd(ratio, base_lo)));
-        let t = select(_mm256_cmp_pd::<_CMP_UNORD_Q>(x, y), splat(f64::NAN), t);
-        _mm256_or_pd(_mm256_andnot_pd(sign, t), _mm256_and_pd(y, sign))
-    }
-
-    /// [`atan2`] of four lanes given as arrays (for the tests). Only callable where the CPU
-    /// has AVX2.
-    #[cfg(test)]
-    #[target_feature(enable = "avx2")]
-    pub(crate) fn atan2_lanes(y: &[f64; 4], x: &[f64; 4]) -> [f64; 4] {
-        let mut out = [0.0; 4];
-        // SAFETY: loads and stores four f64 of arrays of four.
-        unsafe {
-            let t = atan2(_mm256_loadu_pd(y.as_ptr()), _mm256_loadu_pd(x.as_ptr()));
-            _mm256_storeu_pd(out.as_mut_ptr(), t);
+macro_rules! lane_atan2 {
+    ($feature:literal) => {
+        /// `atan2(y, x)` of each lane. Only callable where the CPU has the features.
+        #[inline]
+        #[target_feature(enable = $feature)]
+        pub(crate) fn atan2(y: V, x: V) -> V {
+            let (a, b) = (abs(x), abs(y));
+            let low = le(b, mul(splat(TAN_PI_8), a));
+            let high = ge(b, mul(splat(TAN_3PI_8), a));
+            let inf = splat(f64::INFINITY);
+            let both_inf = and(eq(a, inf), eq(b, inf));
+            let num = select(low, b, select(high, neg(a), sub(b, a)));
+            let den = select(low, a, select(high, b, add(b, a)));
+            let zero = splat(0.0);
+            let no_quotient = or(eq(den, zero), both_inf);
+            let u = select(no_quotient, zero, div(num, den));
+            let negative = sign_set(x);
+            let (low, high) = (and_not(both_inf, low), and_not(both_inf, high));
+            let base = |lo0: f64, lo_neg: f64, hi: f64, mid: f64, mid_neg: f64| {
+                let for_low = select(negative, splat(lo_neg), splat(lo0));
+                let for_mid = select(negative, splat(mid_neg), splat(mid));
+                select(low, for_low, select(high, splat(hi), for_mid))
+            };
+            let base_hi = base(0.0, PI_HI, PIO2_HI, PIO4_HI, PI3O4_HI);
+            let base_lo = base(0.0, PI_LO, PIO2_LO, PIO4_LO, PI3O4_LO);
+            let u = flip_sign_by(u, x);
+            let z = mul(u, u);
+            let horner = |acc: V, c: f64| add(mul(acc, z), splat(c));
+            let p = horner(horner(horner(horner(splat(P[0]), P[1]), P[2]), P[3]), P[4]);
+            let q = horner(
+                horner(horner(horner(add(z, splat(Q[0])), Q[1]), Q[2]), Q[3]),
+                Q[4],
+            );
+            let ratio = div(mul(mul(u, z), p), q);
+            let t = add(base_hi, add(u, add(ratio, base_lo)));
+            let t = select(unordered(x, y), splat(f64::NAN), t);
+            copysign(t, y)
         }
-        out
-    }
+
+        /// [`atan2`] of lanes given as an array (for the tests). Only callable where the
+        /// CPU has the features.
+        #[cfg(test)]
+        #[target_feature(enable = $feature)]
+        pub(crate) fn atan2_lanes(y: &[f64; WIDTH], x: &[f64; WIDTH]) -> [f64; WIDTH] {
+            let mut out = [0.0; WIDTH];
+            st(&mut out, atan2(ld(y), ld(x)));
+            out
+        }
+    };
 }
 
-/// [`atan2`] on eight lanes at once, written with AVX-512 intrinsics for the swarm's fitness
-/// (`objective.rs`): the operations of the AVX2 version, with masks for its selects. A unit
-/// test checks it against the scalar function bit for bit.
+/// [`atan2`] on four lanes at once (AVX2), for the swarm's fitness (`objective.rs`).
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx2 {
+    use super::*;
+    use crate::simd::x4::*;
+    lane_atan2!("avx2");
+}
+
+/// [`atan2`] on eight lanes at once (AVX-512 F and DQ), for the swarm's fitness.
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx512 {
-    #![allow(unsafe_code)]
     use super::*;
-    use std::arch::x86_64::*;
-
-    #[inline]
-    #[target_feature(enable = "avx512f,avx512dq")]
-    fn splat(v: f64) -> __m512d {
-        _mm512_set1_pd(v)
-    }
-
-    /// `if mask { a } else { b }` lane by lane.
-    #[inline]
-    #[target_feature(enable = "avx512f,avx512dq")]
-    fn select(mask: __mmask8, a: __m512d, b: __m512d) -> __m512d {
-        _mm512_mask_blend_pd(mask, b, a)
-    }
-
-    /// `atan2(y, x)` of each lane. Only callable where the CPU has AVX-512 F and DQ.
-    #[inline]
-    #[target_feature(enable = "avx512f,avx512dq")]
-    pub(crate) fn atan2(y: __m512d, x: __m512d) -> __m512d {
-        let sign = splat(-0.0);
-        let (a, b) = (_mm512_andnot_pd(sign, x), _mm512_andnot_pd(sign, y));
-        let low = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(b, _mm512_mul_pd(splat(TAN_PI_8), a));
-        let high = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(b, _mm512_mul_pd(splat(TAN_3PI_8), a));
-        let inf = splat(f64::INFINITY);
-        let both_inf =
-            _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(a, inf) & _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(b, inf);
-        let num = select(
-            low,
-            b,
-            select(high, _mm512_xor_pd(a, sign), _mm512_sub_pd(b, a)),
-        );
-        let den = select(low, a, select(high, b, _mm512_add_pd(b, a)));
-        let zero = _mm512_setzero_pd();
-        let no_quotient = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(den, zero) | both_inf;
-        let u = select(no_quotient, zero, _mm512_div_pd(num, den));
-        let neg = _mm512_movepi64_mask(_mm512_castpd_si512(x));
-        let (low, high) = (low & !both_inf, high & !both_inf);
-        let base = |lo0: f64, lo_neg: f64, hi: f64, mid: f64, mid_neg: f64| {
-            let for_low = select(neg, splat(lo_neg), splat(lo0));
-            let for_mid = select(neg, splat(mid_neg), splat(mid));
-            select(low, for_low, select(high, splat(hi), for_mid))
-        };
-        let base_hi = base(0.0, PI_HI, PIO2_HI, PIO4_HI, PI3O4_HI);
-        let base_lo = base(0.0, PI_LO, PIO2_LO, PIO4_LO, PI3O4_LO);
-        let u = _mm512_xor_pd(u, _mm512_and_pd(x, sign));
-        let z = _mm512_mul_pd(u, u);
-        let horner = |acc: __m512d, c: f64| _mm512_add_pd(_mm512_mul_pd(acc, z), splat(c));
-        let p = horner(horner(horner(horner(splat(P[0]), P[1]), P[2]), P[3]), P[4]);
-        let q = horner(
-            horner(
-                horner(horner(_mm512_add_pd(z, splat(Q[0])), Q[1]), Q[2]),
-                Q[3],
-            ),
-            Q[4],
-        );
-        let ratio = _mm512_div_pd(_mm512_mul_pd(_mm512_mul_pd(u, z), p), q);
-        let t = _mm512_add_pd(base_hi, _mm512_add_pd(u, _mm512_add_pd(ratio, base_lo)));
-        let t = select(_mm512_cmp_pd_mask::<_CMP_UNORD_Q>(x, y), splat(f64::NAN), t);
-        _mm512_or_pd(_mm512_andnot_pd(sign, t), _mm512_and_pd(y, sign))
-    }
-
-    /// [`atan2`] of eight lanes given as arrays (for the tests). Only callable where the CPU
-    /// has AVX-512 F and DQ.
-    #[cfg(test)]
-    #[target_feature(enable = "avx512f,avx512dq")]
-    pub(crate) fn atan2_lanes(y: &[f64; 8], x: &[f64; 8]) -> [f64; 8] {
-        let mut out = [0.0; 8];
-        // SAFETY: loads and stores eight f64 of arrays of eight.
-        unsafe {
-            let t = atan2(_mm512_loadu_pd(y.as_ptr()), _mm512_loadu_pd(x.as_ptr()));
-            _mm512_storeu_pd(out.as_mut_ptr(), t);
-        }
-        out
-    }
+    use crate::simd::x8::*;
+    lane_atan2!("avx512f,avx512dq");
 }
 
 #[cfg(test)]
@@ -416,21 +317,24 @@ mod tests {
                 }
             });
         }
-        if crate::cpu::has_avx512() {
-            for c in pairs.chunks(8) {
-                let mut y = [0.5; 8];
-                let mut x = [0.5; 8];
+        /// Every pair through `lanes` (`N` at a time, short chunks padded) against the
+        /// scalar function.
+        fn compare<const N: usize>(
+            name: &str,
+            pairs: &[(f64, f64)],
+            lanes: impl Fn(&[f64; N], &[f64; N]) -> [f64; N],
+        ) {
+            for c in pairs.chunks(N) {
+                let (mut y, mut x) = ([0.5; N], [0.5; N]);
                 for (l, &(yl, xl)) in c.iter().enumerate() {
                     (y[l], x[l]) = (yl, xl);
                 }
-                // SAFETY: the CPU has AVX-512 F and DQ (checked above).
-                #[allow(unsafe_code)]
-                let got = unsafe { avx512::atan2_lanes(&y, &x) };
-                for l in 0..8 {
+                let got = lanes(&y, &x);
+                for l in 0..N {
                     let want = atan2(y[l], x[l]);
                     assert!(
                         got[l].to_bits() == want.to_bits() || (got[l].is_nan() && want.is_nan()),
-                        "AVX-512 atan2({:e}, {:e}): lanes {:e}, scalar {:e}",
+                        "{name} atan2({:e}, {:e}): lanes {:e}, scalar {:e}",
                         y[l],
                         x[l],
                         got[l],
@@ -438,29 +342,17 @@ mod tests {
                     );
                 }
             }
+        }
+        // SAFETY (both): the CPU has the features (checked).
+        #[allow(unsafe_code)]
+        compare("AVX2", &pairs, |y, x| unsafe { avx2::atan2_lanes(y, x) });
+        if crate::cpu::has_avx512() {
+            #[allow(unsafe_code)]
+            compare("AVX-512", &pairs, |y, x| unsafe {
+                avx512::atan2_lanes(y, x)
+            });
         } else {
             eprintln!("this CPU has no AVX-512: only the AVX2 lanes are compared");
-        }
-        for c in pairs.chunks(4) {
-            let mut y = [0.5; 4];
-            let mut x = [0.5; 4];
-            for (l, &(yl, xl)) in c.iter().enumerate() {
-                (y[l], x[l]) = (yl, xl);
-            }
-            // SAFETY: the CPU has AVX2 (checked above).
-            #[allow(unsafe_code)]
-            let got = unsafe { avx2::atan2_lanes(&y, &x) };
-            for l in 0..4 {
-                let want = atan2(y[l], x[l]);
-                assert!(
-                    got[l].to_bits() == want.to_bits() || (got[l].is_nan() && want.is_nan()),
-                    "atan2({:e}, {:e}): lanes {:e}, scalar {:e}",
-                    y[l],
-                    x[l],
-                    got[l],
-                    want
-                );
-            }
         }
     }
 }

@@ -10,6 +10,9 @@ use crate::error::Result;
 use nalgebra::DMatrix;
 
 #[cfg(target_arch = "x86_64")]
+#[macro_use]
+mod kernel;
+#[cfg(target_arch = "x86_64")]
 mod avx2;
 #[cfg(target_arch = "x86_64")]
 mod avx512;
@@ -573,7 +576,7 @@ impl BatchFk {
             joints,
             qt: vec![[0.0; LANES]; robot.dof()],
             #[cfg(target_arch = "x86_64")]
-            sin_cos_k: Box::new(avx2::sin_cos_constants()),
+            sin_cos_k: Box::new(avx2::constants()),
             ee_poses: vec![base; ees.len()],
             ees,
             base,

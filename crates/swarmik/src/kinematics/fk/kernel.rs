@@ -1,0 +1,203 @@
+//! The body of [`BatchFk`]'s vector chunk kernels, written once over the operations of
+//! `crate::simd` (`x4`: AVX2, `avx2.rs`; `x8`: AVX-512, `avx512.rs`).
+//!
+//! The body performs exactly the IEEE-754 operations of the portable code in `fk.rs` and
+//! `sincos.rs`, in the same order (the same products, sums and sign flips, no fused
+//! multiply-add), so every kernel gives the same bits; the unit test
+//! `dispatched_and_portable_paths_agree_bit_for_bit` checks that. Writing it with explicit
+//! intrinsics keeps the three frame rows in registers, which the compiler does not manage
+//! reliably from the portable lane loops.
+//!
+//! [`BatchFk`]: super::BatchFk
+
+/// The sine/cosine constants of `sincos`, each in all `N` lanes: read from memory as full
+/// register operands (the compiler would otherwise broadcast each from 8 bytes inside the
+/// loop).
+pub(super) fn sin_cos_constants<const N: usize>() -> [[f64; N]; 16] {
+    use crate::kinematics::sincos::{C, FRAC_2_PI, PIO2_HI, PIO2_LO, ROUND_MAGIC, S};
+    let v = [
+        FRAC_2_PI,
+        ROUND_MAGIC,
+        PIO2_HI,
+        PIO2_LO,
+        S[0],
+        S[1],
+        S[2],
+        S[3],
+        S[4],
+        S[5],
+        C[0],
+        C[1],
+        C[2],
+        C[3],
+        C[4],
+        C[5],
+    ];
+    v.map(|v| [v; N])
+}
+
+/// `fk::apply` on rows of vectors (a macro, so that it is always inlined: a
+/// `#[target_feature]` function cannot be `#[inline(always)]`, and a call would move the
+/// rows through memory).
+macro_rules! apply {
+    ($rows:expr, $op:expr) => {
+        match *$op {
+            LinkOp::Identity => {}
+            LinkOp::Tx { a } => {
+                let a = splat(a);
+                for r in $rows.iter_mut() {
+                    r.p = add(r.p, mul(a, r.x));
+                }
+            }
+            LinkOp::RxPos => {
+                for r in $rows.iter_mut() {
+                    (r.y, r.z) = (r.z, neg(r.y));
+                }
+            }
+            LinkOp::RxNeg => {
+                for r in $rows.iter_mut() {
+                    (r.y, r.z) = (neg(r.z), r.y);
+                }
+            }
+            LinkOp::TxRxPos { a } => {
+                let a = splat(a);
+                for r in $rows.iter_mut() {
+                    r.p = add(r.p, mul(a, r.x));
+                    (r.y, r.z) = (r.z, neg(r.y));
+                }
+            }
+            LinkOp::TxRxNeg { a } => {
+                let a = splat(a);
+                for r in $rows.iter_mut() {
+                    r.p = add(r.p, mul(a, r.x));
+                    (r.y, r.z) = (neg(r.z), r.y);
+                }
+            }
+            LinkOp::TxRx { a, ca, sa } => {
+                let (a, ca, sa) = (splat(a), splat(ca), splat(sa));
+                for r in $rows.iter_mut() {
+                    let (x, y, z) = (r.x, r.y, r.z);
+                    r.y = add(mul(ca, y), mul(sa, z));
+                    r.z = sub(mul(ca, z), mul(sa, y));
+                    r.p = add(r.p, mul(a, x));
+                }
+            }
+            LinkOp::General(ref g) => {
+                for r in $rows.iter_mut() {
+                    let (x, y, z) = (r.x, r.y, r.z);
+                    r.x = comb(x, y, z, &g.x);
+                    r.y = comb(x, y, z, &g.y);
+                    r.z = comb(x, y, z, &g.z);
+                    r.p = add(r.p, comb(x, y, z, &g.p));
+                }
+            }
+        }
+    };
+}
+
+/// The kernel body for the `simd` module in scope, compiled for `$feature`. The module
+/// provides `Frames` (where kept frames live) with `load_base`, `load_frame` and
+/// `store_frame`.
+macro_rules! lane_kernel {
+    ($feature:literal) => {
+        /// One frame row `(x, y, z | p)` for every lane.
+        #[derive(Clone, Copy)]
+        struct Row {
+            x: V,
+            y: V,
+            z: V,
+            p: V,
+        }
+
+        type Rows = [Row; 3];
+
+        /// `sincos::sin_cos_lanes` on one register: `(sin x, cos x)`; `k` from
+        /// `kernel::sin_cos_constants`.
+        #[inline]
+        #[target_feature(enable = $feature)]
+        fn sin_cos(x: V, k: &[[f64; WIDTH]; 16]) -> (V, V) {
+            let magic = ld(&k[1]);
+            let y = add(mul(x, ld(&k[0])), magic);
+            let kk = sub(y, magic);
+            let r = sub(sub(x, mul(kk, ld(&k[2]))), mul(kk, ld(&k[3])));
+            let z = mul(r, r);
+            let z2 = mul(z, z);
+            let z4 = mul(z2, z2);
+            let poly = |q: &[[f64; WIDTH]]| {
+                let lo = add(mul(ld(&q[4]), z), ld(&q[5]));
+                let mid = mul(z2, add(mul(ld(&q[2]), z), ld(&q[3])));
+                let hi = mul(z4, add(mul(ld(&q[0]), z), ld(&q[1])));
+                add(add(lo, mid), hi)
+            };
+            let ps = poly(&k[4..10]);
+            let pc = poly(&k[10..16]);
+            let s = add(r, mul(mul(r, z), ps));
+            let c = add(sub(splat(1.0), mul(splat(0.5), z)), mul(mul(z, z), pc));
+            fix_quadrant(y, s, c)
+        }
+
+        /// `x·v₀ + y·v₁ + z·v₂`, left to right.
+        #[inline]
+        #[target_feature(enable = $feature)]
+        fn comb(x: V, y: V, z: V, v: &[f64; 3]) -> V {
+            add(
+                add(mul(x, splat(v[0])), mul(y, splat(v[1]))),
+                mul(z, splat(v[2])),
+            )
+        }
+
+        /// Phase 1: `cos θ`, `sin θ` of every revolute joint and `d` of every prismatic
+        /// joint from the joint-major values `qt`.
+        #[inline]
+        #[target_feature(enable = $feature)]
+        fn joint_values(
+            revolute: &[(usize, usize, f64)],
+            prismatic: &[(usize, usize, f64)],
+            qt: &[[f64; WIDTH]],
+            joints: &mut [Joint],
+            k: &[[f64; WIDTH]; 16],
+        ) {
+            for &(seg, j, theta) in revolute {
+                let (s, c) = sin_cos(add(ld(&qt[j]), splat(theta)), k);
+                let jl = &mut joints[seg];
+                st(&mut jl.s, s);
+                st(&mut jl.c, c);
+            }
+            for &(seg, j, d) in prismatic {
+                st(&mut joints[seg].d, add(ld(&qt[j]), splat(d)));
+            }
+        }
+
+        /// Phase 2, `fk::chain` for every lane at once, parents first; kept frames go to
+        /// `frames`.
+        #[inline]
+        #[target_feature(enable = $feature)]
+        fn chain(steps: &[Step], joints: &[Joint], base: &PoseLanes, frames: &mut Frames<'_>) {
+            let mut cur = load_base(base);
+            for ((i, step), jl) in steps.iter().enumerate().zip(joints) {
+                match step.from {
+                    From::Running => {}
+                    From::Base => cur = load_base(base),
+                    From::Stored(p) => cur = load_frame(frames, p),
+                }
+                apply!(cur, &step.pre);
+                let (c, s) = (ld(&jl.c), ld(&jl.s));
+                for r in cur.iter_mut() {
+                    let (x, y) = (r.x, r.y);
+                    r.x = add(mul(c, x), mul(s, y));
+                    r.y = sub(mul(c, y), mul(s, x));
+                }
+                if step.with_d {
+                    let d = ld(&jl.d);
+                    for r in cur.iter_mut() {
+                        r.p = add(r.p, mul(d, r.z));
+                    }
+                }
+                apply!(cur, &step.post);
+                if step.keep {
+                    store_frame(frames, i, &cur);
+                }
+            }
+        }
+    };
+}

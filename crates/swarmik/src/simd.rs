@@ -1,0 +1,398 @@
+//! Thin wrappers over the x86-64 vector intrinsics of the run-time-chosen kernels, with the
+//! same names for both widths: [`x4`] (AVX2, four `f64` per `__m256d`) and [`x8`] (AVX-512 F
+//! and DQ, eight per `__m512d`). A kernel body written once in terms of these names (a
+//! `macro_rules!` body, see `kinematics/atan2.rs`, `kinematics/fk.rs`, `objective.rs`)
+//! compiles for either width, and both perform the same IEEE-754 operations as the portable
+//! code (no fused multiply-add).
+//!
+//! Each wrapper is a safe `#[target_feature]` function: callable without `unsafe` from code
+//! compiled for the same features, which is where the kernels call them. The only `unsafe`
+//! code is the loads and stores of lane arrays, which point to valid, initialised `f64`.
+
+#![allow(unsafe_code)]
+
+/// AVX2: four lanes per register; a mask is a vector whose lanes are all ones or all zeros
+/// (the blends read only the sign bit).
+pub(crate) mod x4 {
+    use std::arch::x86_64::*;
+
+    /// Lanes per register.
+    pub(crate) const WIDTH: usize = 4;
+    /// Four `f64`.
+    pub(crate) type V = __m256d;
+    /// A lane mask.
+    pub(crate) type Mask = __m256d;
+
+    /// `v` in every lane.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn splat(v: f64) -> V {
+        _mm256_set1_pd(v)
+    }
+
+    /// Loads four lanes.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn ld(a: &[f64; WIDTH]) -> V {
+        // SAFETY: `a` points to four initialised f64 (unaligned loads are allowed).
+        unsafe { _mm256_loadu_pd(a.as_ptr()) }
+    }
+
+    /// Stores four lanes.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn st(a: &mut [f64; WIDTH], v: V) {
+        // SAFETY: `a` points to four writable f64 (unaligned stores are allowed).
+        unsafe { _mm256_storeu_pd(a.as_mut_ptr(), v) }
+    }
+
+    /// `a + b`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn add(a: V, b: V) -> V {
+        _mm256_add_pd(a, b)
+    }
+
+    /// `a − b`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn sub(a: V, b: V) -> V {
+        _mm256_sub_pd(a, b)
+    }
+
+    /// `a · b`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn mul(a: V, b: V) -> V {
+        _mm256_mul_pd(a, b)
+    }
+
+    /// `a / b`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn div(a: V, b: V) -> V {
+        _mm256_div_pd(a, b)
+    }
+
+    /// `√a`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn sqrt(a: V) -> V {
+        _mm256_sqrt_pd(a)
+    }
+
+    /// `−v` (a flip of the sign bit, as Rust's negation).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn neg(v: V) -> V {
+        _mm256_xor_pd(v, splat(-0.0))
+    }
+
+    /// `|v|` (the sign bit cleared).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn abs(v: V) -> V {
+        _mm256_andnot_pd(splat(-0.0), v)
+    }
+
+    /// `v` with its sign bit flipped where `s`'s is set.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn flip_sign_by(v: V, s: V) -> V {
+        _mm256_xor_pd(v, _mm256_and_pd(s, splat(-0.0)))
+    }
+
+    /// `v` with the sign of `s` (`f64::copysign`).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn copysign(v: V, s: V) -> V {
+        let sign = splat(-0.0);
+        _mm256_or_pd(_mm256_andnot_pd(sign, v), _mm256_and_pd(s, sign))
+    }
+
+    /// `if m { a } else { b }`, lane by lane.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn select(m: Mask, a: V, b: V) -> V {
+        _mm256_blendv_pd(b, a, m)
+    }
+
+    /// `a ≤ b` (false if either is NaN).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn le(a: V, b: V) -> Mask {
+        _mm256_cmp_pd::<_CMP_LE_OQ>(a, b)
+    }
+
+    /// `a ≥ b` (false if either is NaN).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn ge(a: V, b: V) -> Mask {
+        _mm256_cmp_pd::<_CMP_GE_OQ>(a, b)
+    }
+
+    /// `a = b` (false if either is NaN).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn eq(a: V, b: V) -> Mask {
+        _mm256_cmp_pd::<_CMP_EQ_OQ>(a, b)
+    }
+
+    /// Either of `a`, `b` is NaN.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn unordered(a: V, b: V) -> Mask {
+        _mm256_cmp_pd::<_CMP_UNORD_Q>(a, b)
+    }
+
+    /// The lanes where `v`'s sign bit is set.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn sign_set(v: V) -> Mask {
+        // `select` reads only the sign bit of its mask.
+        v
+    }
+
+    /// `a ∧ b`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn and(a: Mask, b: Mask) -> Mask {
+        _mm256_and_pd(a, b)
+    }
+
+    /// `a ∨ b`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn or(a: Mask, b: Mask) -> Mask {
+        _mm256_or_pd(a, b)
+    }
+
+    /// `¬a ∧ b`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn and_not(a: Mask, b: Mask) -> Mask {
+        _mm256_andnot_pd(a, b)
+    }
+
+    /// `sincos`'s quadrant fix-up on the bits of `y` (the rounded multiple of π/2 in its low
+    /// bits) for the polynomial values `s`, `c`: a swap where bit 0 of the quadrant is set,
+    /// then sign flips from bit 1 of `k` (sine) and of `k + 1` (cosine).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn fix_quadrant(y: V, s: V, c: V) -> (V, V) {
+        let yb = _mm256_castpd_si256(y);
+        // Bit 0 of `k` moved to the sign bit selects the swap.
+        let odd = _mm256_castsi256_pd(_mm256_slli_epi64::<63>(yb));
+        let (sw, cw) = (select(odd, c, s), select(odd, s, c));
+        let one = _mm256_set1_epi64x(1);
+        let two = _mm256_set1_epi64x(2);
+        let sin_sign = _mm256_castsi256_pd(_mm256_slli_epi64::<62>(_mm256_and_si256(yb, two)));
+        let cos_sign = _mm256_castsi256_pd(_mm256_slli_epi64::<62>(_mm256_and_si256(
+            _mm256_add_epi64(yb, one),
+            two,
+        )));
+        (_mm256_xor_pd(sw, sin_sign), _mm256_xor_pd(cw, cos_sign))
+    }
+}
+
+/// AVX-512 F and DQ: eight lanes per register; a mask is a `__mmask8`.
+pub(crate) mod x8 {
+    use std::arch::x86_64::*;
+
+    /// Lanes per register.
+    pub(crate) const WIDTH: usize = 8;
+    /// Eight `f64`.
+    pub(crate) type V = __m512d;
+    /// A lane mask.
+    pub(crate) type Mask = __mmask8;
+
+    /// `v` in every lane.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn splat(v: f64) -> V {
+        _mm512_set1_pd(v)
+    }
+
+    /// Loads eight lanes.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn ld(a: &[f64; WIDTH]) -> V {
+        // SAFETY: `a` points to eight initialised f64 (unaligned loads are allowed).
+        unsafe { _mm512_loadu_pd(a.as_ptr()) }
+    }
+
+    /// Stores eight lanes.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn st(a: &mut [f64; WIDTH], v: V) {
+        // SAFETY: `a` points to eight writable f64 (unaligned stores are allowed).
+        unsafe { _mm512_storeu_pd(a.as_mut_ptr(), v) }
+    }
+
+    /// Lanes 0–3 from `lo`, 4–7 from `hi`.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn ld2(lo: &[f64; 4], hi: &[f64; 4]) -> V {
+        // SAFETY: `lo` and `hi` each point to four initialised f64.
+        unsafe {
+            let lo = _mm256_loadu_pd(lo.as_ptr());
+            let hi = _mm256_loadu_pd(hi.as_ptr());
+            _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(lo), hi)
+        }
+    }
+
+    /// Lanes 0–3 of `v` into `lo`, 4–7 into `hi`.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn st2(lo: &mut [f64; 4], hi: &mut [f64; 4], v: V) {
+        // SAFETY: `lo` and `hi` each point to four writable f64.
+        unsafe {
+            _mm256_storeu_pd(lo.as_mut_ptr(), _mm512_castpd512_pd256(v));
+            _mm256_storeu_pd(hi.as_mut_ptr(), _mm512_extractf64x4_pd::<1>(v));
+        }
+    }
+
+    /// `a + b`.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn add(a: V, b: V) -> V {
+        _mm512_add_pd(a, b)
+    }
+
+    /// `a − b`.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn sub(a: V, b: V) -> V {
+        _mm512_sub_pd(a, b)
+    }
+
+    /// `a · b`.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn mul(a: V, b: V) -> V {
+        _mm512_mul_pd(a, b)
+    }
+
+    /// `a / b`.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn div(a: V, b: V) -> V {
+        _mm512_div_pd(a, b)
+    }
+
+    /// `√a`.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn sqrt(a: V) -> V {
+        _mm512_sqrt_pd(a)
+    }
+
+    /// `−v` (a flip of the sign bit, as Rust's negation).
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn neg(v: V) -> V {
+        _mm512_xor_pd(v, splat(-0.0))
+    }
+
+    /// `|v|` (the sign bit cleared).
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn abs(v: V) -> V {
+        _mm512_andnot_pd(splat(-0.0), v)
+    }
+
+    /// `v` with its sign bit flipped where `s`'s is set.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn flip_sign_by(v: V, s: V) -> V {
+        _mm512_xor_pd(v, _mm512_and_pd(s, splat(-0.0)))
+    }
+
+    /// `v` with the sign of `s` (`f64::copysign`).
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn copysign(v: V, s: V) -> V {
+        let sign = splat(-0.0);
+        _mm512_or_pd(_mm512_andnot_pd(sign, v), _mm512_and_pd(s, sign))
+    }
+
+    /// `if m { a } else { b }`, lane by lane.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn select(m: Mask, a: V, b: V) -> V {
+        _mm512_mask_blend_pd(m, b, a)
+    }
+
+    /// `a ≤ b` (false if either is NaN).
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn le(a: V, b: V) -> Mask {
+        _mm512_cmp_pd_mask::<_CMP_LE_OQ>(a, b)
+    }
+
+    /// `a ≥ b` (false if either is NaN).
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn ge(a: V, b: V) -> Mask {
+        _mm512_cmp_pd_mask::<_CMP_GE_OQ>(a, b)
+    }
+
+    /// `a = b` (false if either is NaN).
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn eq(a: V, b: V) -> Mask {
+        _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(a, b)
+    }
+
+    /// Either of `a`, `b` is NaN.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn unordered(a: V, b: V) -> Mask {
+        _mm512_cmp_pd_mask::<_CMP_UNORD_Q>(a, b)
+    }
+
+    /// The lanes where `v`'s sign bit is set.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn sign_set(v: V) -> Mask {
+        _mm512_movepi64_mask(_mm512_castpd_si512(v))
+    }
+
+    /// `a ∧ b`.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn and(a: Mask, b: Mask) -> Mask {
+        a & b
+    }
+
+    /// `a ∨ b`.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn or(a: Mask, b: Mask) -> Mask {
+        a | b
+    }
+
+    /// `¬a ∧ b`.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn and_not(a: Mask, b: Mask) -> Mask {
+        !a & b
+    }
+
+    /// [`super::x4::fix_quadrant`] on eight lanes.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn fix_quadrant(y: V, s: V, c: V) -> (V, V) {
+        let yb = _mm512_castpd_si512(y);
+        let one = _mm512_set1_epi64(1);
+        let two = _mm512_set1_epi64(2);
+        let odd = _mm512_test_epi64_mask(yb, one);
+        let (sw, cw) = (select(odd, c, s), select(odd, s, c));
+        let sin_sign = _mm512_castsi512_pd(_mm512_slli_epi64::<62>(_mm512_and_si512(yb, two)));
+        let cos_sign = _mm512_castsi512_pd(_mm512_slli_epi64::<62>(_mm512_and_si512(
+            _mm512_add_epi64(yb, one),
+            two,
+        )));
+        (_mm512_xor_pd(sw, sin_sign), _mm512_xor_pd(cw, cos_sign))
+    }
+}
