@@ -419,9 +419,15 @@ impl<'a, O: Objective> Run<'a, O> {
     fn evaluate_swarm(&mut self) {
         self.obj.evaluate(self.ws, &self.x, &mut self.f);
         self.evaluations += self.n as u64;
-        for i in 0..self.n {
-            let xi = &self.x[i * self.d..(i + 1) * self.d];
-            self.f[i] = penalised(self.f[i], xi, &self.lo, &self.hi, self.penalty);
+        if self.penalty.is_none() {
+            // `penalised` without a penalty, as one loop the compiler vectorises.
+            for f in &mut self.f {
+                *f = if f.is_nan() { f64::INFINITY } else { *f };
+            }
+            return;
+        }
+        for (f, xi) in self.f.iter_mut().zip(self.x.chunks_exact(self.d)) {
+            *f = penalised(*f, xi, &self.lo, &self.hi, self.penalty);
         }
     }
 
