@@ -379,6 +379,35 @@ pub(crate) mod x8 {
         !a & b
     }
 
+    /// Eight offsets into a slice, for [`Offsets::gather`].
+    #[derive(Clone, Copy)]
+    pub(crate) struct Offsets {
+        idx: __m512i,
+        max: usize,
+    }
+
+    impl Offsets {
+        /// The offsets `o` (each below `i64::MAX`).
+        #[inline]
+        #[target_feature(enable = "avx512f,avx512dq")]
+        pub(crate) fn new(o: [usize; WIDTH]) -> Offsets {
+            let max = o.iter().copied().max().unwrap_or(0);
+            let o = o.map(|v| v as i64);
+            let idx = _mm512_set_epi64(o[7], o[6], o[5], o[4], o[3], o[2], o[1], o[0]);
+            Offsets { idx, max }
+        }
+
+        /// Lane `l` = `base[o_l]`, in one gather. Panics if an offset is outside `base`.
+        #[inline]
+        #[target_feature(enable = "avx512f,avx512dq")]
+        pub(crate) fn gather(&self, base: &[f64]) -> V {
+            assert!(self.max < base.len(), "gather offset outside the slice");
+            // SAFETY: every offset is at most `max`, which is below `base.len()`, so each
+            // lane reads an initialised f64 of `base`.
+            unsafe { _mm512_i64gather_pd::<8>(self.idx, base.as_ptr()) }
+        }
+    }
+
     /// [`super::x4::fix_quadrant`] on eight lanes.
     #[inline]
     #[target_feature(enable = "avx512f,avx512dq")]

@@ -47,6 +47,28 @@ fn store_frame(frames: &mut Frames<'_>, i: usize, rows: &Rows) {
 
 lane_kernel!("avx2");
 
+/// Phase 1: `cos θ`, `sin θ` of every revolute joint and `d` of every prismatic
+/// joint from the joint-major values `qt`.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn joint_values(
+    revolute: &[(usize, usize, f64)],
+    prismatic: &[(usize, usize, f64)],
+    qt: &[[f64; WIDTH]],
+    joints: &mut [Joint],
+    k: &[[f64; WIDTH]; 16],
+) {
+    for &(seg, j, theta) in revolute {
+        let (s, c) = sin_cos(add(ld(&qt[j]), splat(theta)), k);
+        let jl = &mut joints[seg];
+        st(&mut jl.s, s);
+        st(&mut jl.c, c);
+    }
+    for &(seg, j, d) in prismatic {
+        st(&mut joints[seg].d, add(ld(&qt[j]), splat(d)));
+    }
+}
+
 /// The sine/cosine constants of the kernel.
 pub(super) fn constants() -> [[f64; LANES]; 16] {
     sin_cos_constants()

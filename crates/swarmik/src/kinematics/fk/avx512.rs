@@ -22,8 +22,6 @@ pub(super) struct Joint {
 /// The scratch space of the AVX-512 kernel.
 #[derive(Debug, Clone)]
 pub(super) struct Wide {
-    /// Per joint: its values in the current wide chunk.
-    qt: Vec<[f64; WIDTH]>,
     /// Per segment: its joint lanes (constants for the fixed parts).
     joints: Vec<Joint>,
     /// The sine/cosine constants of the kernel.
@@ -47,7 +45,6 @@ impl Wide {
             })
             .collect();
         Wide {
-            qt: vec![[0.0; WIDTH]; fk.dof],
             joints,
             sin_cos_k: sin_cos_constants(),
             frames_hi: fk.frames.clone(),
@@ -103,19 +100,29 @@ fn store_frame(frames: &mut Frames<'_>, i: usize, rows: &Rows) {
 
 lane_kernel!("avx512f,avx512dq");
 
-/// The chunk's joint values joint-major (lanes `m..` repeat lane 0, so stay finite).
+/// Phase 1 straight from the point-major `chunk` (`m` joint vectors of `dof` values): each
+/// joint's eight lanes gathered in one instruction (lanes `m..` repeat lane 0, so stay
+/// finite), then `cos θ`, `sin θ` of every revolute joint and `d` of every prismatic one.
 #[inline]
 #[target_feature(enable = "avx512f,avx512dq")]
-fn transpose(chunk: &[f64], dof: usize, m: usize, qt: &mut [[f64; WIDTH]]) {
-    for l in 0..WIDTH {
-        let row = if l < m {
-            &chunk[l * dof..][..dof]
-        } else {
-            &chunk[..dof]
-        };
-        for (t, &q) in qt.iter_mut().zip(row) {
-            t[l] = q;
-        }
+fn joint_values_gathered(
+    fk: &BatchFk,
+    chunk: &[f64],
+    m: usize,
+    joints: &mut [Joint],
+    k: &[[f64; WIDTH]; 16],
+) {
+    let dof = fk.dof;
+    let offsets = Offsets::new(std::array::from_fn(|l| if l < m { l * dof } else { 0 }));
+    let gather = |j: usize| offsets.gather(&chunk[j..]);
+    for &(seg, j, theta) in &fk.revolute {
+        let (s, c) = sin_cos(add(gather(j), splat(theta)), k);
+        let jl = &mut joints[seg];
+        st(&mut jl.s, s);
+        st(&mut jl.c, c);
+    }
+    for &(seg, j, d) in &fk.prismatic {
+        st(&mut joints[seg].d, add(gather(j), splat(d)));
     }
 }
 
@@ -124,14 +131,7 @@ fn transpose(chunk: &[f64], dof: usize, m: usize, qt: &mut [[f64; WIDTH]]) {
 /// them, lanes 4–7 in `wide`.
 #[target_feature(enable = "avx512f,avx512dq")]
 pub(super) fn chunk(fk: &mut BatchFk, wide: &mut Wide, chunk: &[f64], m: usize) {
-    transpose(chunk, fk.dof, m, &mut wide.qt);
-    joint_values(
-        &fk.revolute,
-        &fk.prismatic,
-        &wide.qt,
-        &mut wide.joints,
-        &wide.sin_cos_k,
-    );
+    joint_values_gathered(fk, chunk, m, &mut wide.joints, &wide.sin_cos_k);
     let mut frames = Frames {
         lo: &mut fk.frames,
         hi: &mut wide.frames_hi,

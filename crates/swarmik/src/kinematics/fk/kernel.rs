@@ -146,28 +146,6 @@ macro_rules! lane_kernel {
             )
         }
 
-        /// Phase 1: `cos θ`, `sin θ` of every revolute joint and `d` of every prismatic
-        /// joint from the joint-major values `qt`.
-        #[inline]
-        #[target_feature(enable = $feature)]
-        fn joint_values(
-            revolute: &[(usize, usize, f64)],
-            prismatic: &[(usize, usize, f64)],
-            qt: &[[f64; WIDTH]],
-            joints: &mut [Joint],
-            k: &[[f64; WIDTH]; 16],
-        ) {
-            for &(seg, j, theta) in revolute {
-                let (s, c) = sin_cos(add(ld(&qt[j]), splat(theta)), k);
-                let jl = &mut joints[seg];
-                st(&mut jl.s, s);
-                st(&mut jl.c, c);
-            }
-            for &(seg, j, d) in prismatic {
-                st(&mut joints[seg].d, add(ld(&qt[j]), splat(d)));
-            }
-        }
-
         /// Phase 2, `fk::chain` for every lane at once, parents first; kept frames go to
         /// `frames`.
         #[inline]
