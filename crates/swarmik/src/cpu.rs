@@ -1,10 +1,11 @@
 //! CPU feature detection for the kernels chosen at run time.
 //!
 //! swarmik is built for baseline x86-64. A hot loop may also exist compiled for a wider
-//! instruction set, chosen when the CPU has it: the batch FK's chunk kernel, written for AVX2
-//! (`kinematics/fk/avx2.rs`); the swarm's clamp/reflect move, the portable loop compiled for
-//! AVX-512 (`pso/swarm.rs`); and the move's bulk ChaCha8 words, written for AVX-512
-//! (`pso/words.rs`). Each gives the bits of the portable path (the float kernels perform the
+//! instruction set, chosen when the CPU has it: the batch FK's chunk kernels, written for AVX2
+//! and AVX-512 (`kinematics/fk/kernel.rs`, over the wrappers of `simd.rs`); the IK fitness
+//! and its `atan2` on four or eight lanes (`objective/lanes.rs`, `kinematics/atan2.rs`); the
+//! swarm's clamp/reflect move, the portable loop compiled for AVX-512 (`pso/swarm.rs`); and
+//! the bulk ChaCha8 words, written for AVX-512 (`pso/words.rs`). Each gives the bits of the portable path (the float kernels perform the
 //! same IEEE-754 operations in the same order, and Rust never fuses a multiply and an add on
 //! its own; the ChaCha8 words are integer arithmetic); a unit test beside each checks it.
 
