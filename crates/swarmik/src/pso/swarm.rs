@@ -257,10 +257,6 @@ struct Run<'a, O: Objective> {
     /// The particle whose personal best is the global best, if any.
     owner: Option<usize>,
     scratch: Vec<f64>,
-    /// Random 64-bit words drawn in bulk: the `2·n·d` of the initialisation (`x` and `v` of
-    /// each coordinate), then the `n·d` of each buffered move (`r1, r2` of a coordinate from
-    /// the two halves of one).
-    draws: Vec<u64>,
     /// The per-dimension values of the buffered move repeated once per particle, so that
     /// the move runs as one loop over all `n·d` coordinates.
     tiles: Tiles,
@@ -291,7 +287,8 @@ impl<'a, O: Objective> Run<'a, O> {
         let shi: Vec<f64> = hi.iter().zip(&range).map(|(h, r)| h + widen * r).collect();
         let vmax: Vec<f64> = range.iter().map(|r| cfg.velocity_clamp * r).collect();
         let tiles = Tiles::new(n, &vmax, &slo, &shi);
-        let rng = RunRng::new(ChaCha8Rng::seed_from_u64(seed), 2 * n * d);
+        // The largest bulk draw: the initialisation's 2·n·d 64-bit words.
+        let rng = RunRng::new(ChaCha8Rng::seed_from_u64(seed), 4 * n * d);
         let diagonal = range.iter().map(|r| r * r).sum::<f64>().sqrt();
         Self {
             cfg,
@@ -318,7 +315,6 @@ impl<'a, O: Objective> Run<'a, O> {
             gbest_f: f64::INFINITY,
             owner: None,
             scratch: vec![0.0; d],
-            draws: vec![0; 2 * n * d],
             tiles,
             centroid: vec![0.0; d],
             order: (0..n).collect(),
@@ -332,16 +328,16 @@ impl<'a, O: Objective> Run<'a, O> {
     }
 
     /// `x ~ U(lo, hi)`, `v ~ U(−v_max, v_max)`, evaluate, set the bests. The `2·n·d` draws
-    /// (`x` then `v` of each coordinate, particle by particle, each `rng.random::<f64>()`)
-    /// come from one bulk fill: the same numbers in the same order ([`unit_f64`]).
+    /// (`x` then `v` of each coordinate, particle by particle, each `rng.random::<f64>()`,
+    /// which is `next_u64()`: two 32-bit words, the first the low half) come from one bulk
+    /// fill: the same numbers in the same order ([`unit_f64`], [`word64`]).
     fn initialise(&mut self) {
         let d = self.d;
-        self.rng.fill(&mut self.draws);
-        let pairs = self.draws.chunks_exact(2);
-        for (k, w) in pairs.enumerate().take(self.n * d) {
+        let words = self.rng.words(4 * self.n * d);
+        for (k, w) in words.chunks_exact(4).enumerate() {
             let j = k % d;
-            self.x[k] = self.lo[j] + self.range[j] * unit_f64(w[0]);
-            self.v[k] = self.vmax[j] * (2.0 * unit_f64(w[1]) - 1.0);
+            self.x[k] = self.lo[j] + self.range[j] * unit_f64(word64(w[0], w[1]));
+            self.v[k] = self.vmax[j] * (2.0 * unit_f64(word64(w[2], w[3])) - 1.0);
         }
         self.evaluate_swarm();
         if self.update_bests() {
@@ -365,18 +361,16 @@ impl<'a, O: Objective> Run<'a, O> {
 
     /// The move for the clamp (`REFLECT = false`) and reflect edges. Their edge handling
     /// draws no random number, so every `r1, r2` of the step is drawn up front in one bulk
-    /// fill of 64-bit words, each the next two 32-bit draws (`r1` from the low half, `r2`
-    /// from the high half: the same numbers in the same order as one `next_u32` at a time,
-    /// [`unit_u32`]), and the move is one
+    /// fill of `2·n·d` 32-bit words (`r1, r2` of each coordinate in turn: the same numbers in
+    /// the same order as one `next_u32` at a time, [`unit_u32`]), and the move is one
     /// loop over all `n·d` coordinates (the per-dimension values tiled per particle), with
     /// selects instead of branches (particles cross the edges too irregularly for branch
     /// prediction).
     fn move_buffered<const REFLECT: bool>(&mut self, w: f64, c1: f64, c2: f64) {
-        let draws = &mut self.draws[..self.n * self.d];
-        self.rng.fill(draws);
         self.tiles.set_gbest(&self.gbest);
+        let words = self.rng.words(2 * self.n * self.d);
         self.tiles
-            .move_all::<REFLECT>(&mut self.x, &mut self.v, &self.pbest, draws, [w, c1, c2]);
+            .move_all::<REFLECT>(&mut self.x, &mut self.v, &self.pbest, words, [w, c1, c2]);
     }
 
     /// The move for the re-sampling edge, whose re-draws interleave with `r1, r2`.
@@ -655,9 +649,8 @@ impl Tiles {
 
 impl Tiles {
     /// The clamp (`REFLECT = false`) or reflect move of every coordinate: positions `x`,
-    /// velocities `v`, personal bests `p` (all `n·d`, point-major) and the `n·d` random
-    /// words `r` (each coordinate's `r1` in the low half, `r2` in the high half);
-    /// `wc = [w, c1, c2]`. On a CPU with
+    /// velocities `v`, personal bests `p` (all `n·d`, point-major) and the `2·n·d` random
+    /// words `r` (`r1, r2` of each coordinate in turn); `wc = [w, c1, c2]`. On a CPU with
     /// AVX-512 (F, DQ, VL) the same loop runs compiled for it, eight coordinates at a time;
     /// the compiler keeps every IEEE-754 operation as written (it never fuses a multiply and
     /// an add), so both give the same bits.
@@ -666,7 +659,7 @@ impl Tiles {
         x: &mut [f64],
         v: &mut [f64],
         p: &[f64],
-        r: &[u64],
+        r: &[u32],
         wc: [f64; 3],
     ) {
         #[cfg(target_arch = "x86_64")]
@@ -688,7 +681,7 @@ impl Tiles {
         x: &mut [f64],
         v: &mut [f64],
         p: &[f64],
-        r: &[u64],
+        r: &[u32],
         wc: [f64; 3],
     ) {
         self.move_loop::<REFLECT>(x, v, p, r, wc);
@@ -702,15 +695,15 @@ impl Tiles {
         x: &mut [f64],
         v: &mut [f64],
         p: &[f64],
-        r: &[u64],
+        r: &[u32],
         [w, c1, c2]: [f64; 3],
     ) {
         let len = x.len();
-        let (v, p, r) = (&mut v[..len], &p[..len], &r[..len]);
+        let (v, p, r) = (&mut v[..len], &p[..len], &r[..2 * len]);
         let (gbest, vmax) = (&self.gbest[..len], &self.vmax[..len]);
         let (slo, shi) = (&self.slo[..len], &self.shi[..len]);
         for k in 0..len {
-            let (r1, r2) = (unit_u32(r[k] as u32), unit_u32((r[k] >> 32) as u32));
+            let (r1, r2) = (unit_u32(r[2 * k]), unit_u32(r[2 * k + 1]));
             let (xk, vk, pk, gk) = (x[k], v[k], p[k], gbest[k]);
             let (vm, lo, hi) = (vmax[k], slo[k], shi[k]);
             let vn = w * vk + c1 * r1 * (pk - xk) + c2 * r2 * (gk - xk);
@@ -738,6 +731,12 @@ impl Tiles {
 fn unit_f64(word: u64) -> f64 {
     const SCALE: f64 = 1.0 / (1u64 << 53) as f64;
     SCALE * (word >> 11) as f64
+}
+
+/// The 64-bit word of two consecutive 32-bit words of the stream, as `next_u64` makes it.
+#[inline(always)]
+fn word64(lo: u32, hi: u32) -> u64 {
+    u64::from(lo) | (u64::from(hi) << 32)
 }
 
 /// A 32-bit draw as the coefficient `r ∈ [0, 1)` of the move: `word · 2⁻³²`, exact (a
@@ -799,37 +798,23 @@ mod tests {
             assert_eq!(unit_f64(w).to_bits(), plain.to_bits(), "word {w:#x}");
         }
         assert!(unit_f64(u64::MAX) < 1.0);
-        // A bulk fill of 64-bit words is one `next_u64` after another, at every alignment.
+        // `word64` of two `next_u32` is `next_u64`, at every alignment.
         for skip in 0..3 {
-            let mut bulk = ChaCha8Rng::seed_from_u64(12);
+            let mut halves = ChaCha8Rng::seed_from_u64(12);
             for _ in 0..skip {
-                bulk.next_u32();
+                halves.next_u32();
             }
-            let mut one = bulk.clone();
-            let mut w = vec![0u64; 1001];
-            bulk.fill(&mut w[..]);
-            assert!(w.iter().all(|&w| w == one.next_u64()), "skip {skip}");
-            assert_eq!(bulk.next_u32(), one.next_u32());
+            let mut whole = halves.clone();
+            for _ in 0..1001 {
+                let (lo, hi) = (halves.next_u32(), halves.next_u32());
+                assert_eq!(word64(lo, hi), whole.next_u64(), "skip {skip}");
+            }
         }
     }
 
-    /// The two halves of a 64-bit word are the next two 32-bit draws (low half first), at
-    /// every alignment within the generator's blocks, so the buffered move draws what one
-    /// `next_u32` at a time would; `unit_u32` is `word / 2³²`, below 1.
+    /// `unit_u32` is `word / 2³²`, exactly, and below 1.
     #[test]
-    fn word_halves_are_two_u32_draws() {
-        for skip in 0..3 {
-            let mut words = ChaCha8Rng::seed_from_u64(11);
-            for _ in 0..skip {
-                words.next_u32();
-            }
-            let mut halves = words.clone();
-            for _ in 0..10_000 {
-                let w = words.next_u64();
-                assert_eq!(w as u32, halves.next_u32());
-                assert_eq!((w >> 32) as u32, halves.next_u32());
-            }
-        }
+    fn unit_u32_is_the_word_over_2_32() {
         for w in [0, 1, 1 << 31, u32::MAX - 1, u32::MAX] {
             let plain = f64::from(w) / 4_294_967_296.0;
             assert_eq!(unit_u32(w).to_bits(), plain.to_bits(), "word {w:#x}");
@@ -856,7 +841,7 @@ mod tests {
             let mut x: Vec<f64> = (0..len).map(|_| 6.0 * rng.random::<f64>() - 3.0).collect();
             let mut v: Vec<f64> = (0..len).map(|_| 4.0 * rng.random::<f64>() - 2.0).collect();
             let p: Vec<f64> = (0..len).map(|_| 6.0 * rng.random::<f64>() - 3.0).collect();
-            let r: Vec<u64> = (0..len).map(|_| rng.random()).collect();
+            let r: Vec<u32> = (0..2 * len).map(|_| rng.random()).collect();
             v[0] = f64::NAN;
             if len > 3 {
                 x[3] = 1e300;

@@ -25,19 +25,19 @@ pub(crate) struct RunRng {
     /// Where the generator's stream really is, when bulk fills have moved past the position
     /// the generator itself is at.
     pending: Option<u128>,
+    /// The words of the last fill where the generator made them (or of whole blocks
+    /// covering them, on AVX-512).
+    buf: Vec<u32>,
     /// The generator's key, as eight little-endian words.
     #[cfg(target_arch = "x86_64")]
     key: [u32; 8],
-    /// Whole blocks of keystream covering the words of one fill.
-    #[cfg(target_arch = "x86_64")]
-    scratch: Vec<u32>,
     /// Whether the CPU has AVX-512 F (else fills are `Rng::fill`).
     #[cfg(target_arch = "x86_64")]
     avx512: bool,
 }
 
 impl RunRng {
-    /// The stream of `rng` from where it is, for bulk fills of up to `words` 64-bit words.
+    /// The stream of `rng` from where it is, for bulk fills of up to `words` 32-bit words.
     pub(crate) fn new(rng: ChaCha8Rng, words: usize) -> Self {
         #[cfg(target_arch = "x86_64")]
         {
@@ -53,24 +53,26 @@ impl RunRng {
             let avx512 = crate::cpu::has_avx512f();
             // The words may start anywhere in a block: one block more, rounded up to whole
             // groups of four blocks.
-            let blocks = (2 * words).div_ceil(BLOCK_WORDS) + 1;
             let len = if avx512 {
-                blocks.div_ceil(4) * 4 * BLOCK_WORDS
+                (words.div_ceil(BLOCK_WORDS) + 1).div_ceil(4) * 4 * BLOCK_WORDS
             } else {
-                0
+                words
             };
             Self {
                 rng,
                 pending: None,
+                buf: vec![0; len],
                 key,
-                scratch: vec![0; len],
                 avx512,
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
-            let _ = words;
-            Self { rng, pending: None }
+            Self {
+                rng,
+                pending: None,
+                buf: vec![0; words],
+            }
         }
     }
 
@@ -83,9 +85,10 @@ impl RunRng {
         &mut self.rng
     }
 
-    /// The next `out.len()` 64-bit words of the stream, exactly as `rng().fill(out)` gives
-    /// them, computed in bulk where the CPU allows.
-    pub(crate) fn fill(&mut self, out: &mut [u64]) {
+    /// The next `n` 32-bit words of the stream, exactly as `n` calls of `rng().next_u32()`
+    /// give them, computed in bulk where the CPU allows. Panics if `n` is more than the
+    /// words this was made for.
+    pub(crate) fn words(&mut self, n: usize) -> &[u32] {
         #[cfg(target_arch = "x86_64")]
         if self.avx512 {
             let pos = match self.pending {
@@ -94,25 +97,25 @@ impl RunRng {
             };
             let first_block = (pos / BLOCK_WORDS as u128) as u64;
             let offset = (pos % BLOCK_WORDS as u128) as usize;
-            let words = 2 * out.len();
-            let groups = (offset + words).div_ceil(4 * BLOCK_WORDS);
-            if 4 * BLOCK_WORDS * groups <= self.scratch.len() {
-                let stream = self.rng.get_stream();
-                // SAFETY: the CPU has AVX-512 F (checked in `new`).
-                #[allow(unsafe_code)]
-                unsafe {
-                    avx512::blocks(&self.key, stream, first_block, groups, &mut self.scratch)
-                };
-                let src = &self.scratch[offset..offset + words];
-                for (o, pair) in out.iter_mut().zip(src.chunks_exact(2)) {
-                    *o = u64::from(pair[0]) | (u64::from(pair[1]) << 32);
-                }
-                self.pending = Some(pos + words as u128);
-                return;
-            }
-            // Longer than the fills this was sized for: the generator's own fill.
+            let groups = (offset + n).div_ceil(4 * BLOCK_WORDS);
+            assert!(
+                4 * BLOCK_WORDS * groups <= self.buf.len(),
+                "RunRng::words: more words than it was made for"
+            );
+            let stream = self.rng.get_stream();
+            // SAFETY: the CPU has AVX-512 F (checked in `new`).
+            #[allow(unsafe_code)]
+            unsafe {
+                avx512::blocks(&self.key, stream, first_block, groups, &mut self.buf)
+            };
+            self.pending = Some(pos + n as u128);
+            return &self.buf[offset..offset + n];
         }
-        self.rng().fill(out);
+        if self.pending.is_some() {
+            self.rng();
+        }
+        self.rng.fill(&mut self.buf[..n]);
+        &self.buf[..n]
     }
 }
 
@@ -212,22 +215,20 @@ mod tests {
     use super::*;
     use rand::{RngCore, SeedableRng};
 
-    /// The bulk words equal `rng.fill`'s, and the generator continues identically, from
-    /// word positions at every offset within a block, across the counter's 32-bit carry,
-    /// and for fill lengths that end anywhere in a group of blocks.
+    /// The bulk words are the generator's next `u32`s, and the generator continues
+    /// identically, from word positions at every offset within a block, across the
+    /// counter's 32-bit carry, and for fill lengths that end anywhere in a group of blocks.
     #[test]
     fn bulk_words_are_the_generators_words() {
         for seed in [0u64, 7, 2020, u64::MAX] {
             let base = ChaCha8Rng::seed_from_u64(seed);
             for start in [0u128, 1, 5, 15, 16, 17, 63, 64, 1001, (1u128 << 36) - 40] {
-                for len in [1usize, 2, 7, 8, 31, 32, 33, 240, 480] {
+                for len in [1usize, 2, 7, 8, 31, 32, 33, 240, 960] {
                     let mut b = base.clone();
                     b.set_word_pos(start);
-                    let mut a = RunRng::new(b.clone(), 480);
-                    let mut wa = vec![0u64; len];
-                    let mut wb = vec![0u64; len];
-                    a.fill(&mut wa);
-                    b.fill(&mut wb[..]);
+                    let mut a = RunRng::new(b.clone(), 960);
+                    let wa = a.words(len).to_vec();
+                    let wb: Vec<u32> = (0..len).map(|_| b.next_u32()).collect();
                     assert_eq!(wa, wb, "seed {seed}, start {start}, len {len}");
                     assert_eq!(a.rng().get_word_pos(), b.get_word_pos());
                     for _ in 0..40 {
@@ -239,18 +240,16 @@ mod tests {
     }
 
     /// Each fill continues where the last one ended, whether or not the generator was used
-    /// in between (as the initialisation, the moves and the mutation do), and fills longer
-    /// than the size given fall back to the generator's own.
+    /// in between (as the initialisation, the moves and the mutation do).
     #[test]
     fn consecutive_fills_continue_the_stream() {
         let mut b = ChaCha8Rng::seed_from_u64(11);
-        let mut a = RunRng::new(b.clone(), 240);
-        let (mut wa, mut wb) = (vec![0u64; 480], vec![0u64; 480]);
+        let mut a = RunRng::new(b.clone(), 480);
         for step in 0..60 {
-            let len = [240, 17, 480, 1][step % 4];
-            a.fill(&mut wa[..len]);
-            b.fill(&mut wb[..len]);
-            assert_eq!(wa[..len], wb[..len], "step {step}");
+            let len = [480, 17, 240, 1][step % 4];
+            let wa = a.words(len).to_vec();
+            let wb: Vec<u32> = (0..len).map(|_| b.next_u32()).collect();
+            assert_eq!(wa, wb, "step {step}");
             if step % 3 == 0 {
                 assert_eq!(
                     a.rng().random::<f64>().to_bits(),
@@ -260,5 +259,14 @@ mod tests {
             }
         }
         assert_eq!(a.rng().get_word_pos(), b.get_word_pos());
+    }
+
+    /// More words than the size given is a programming error, caught.
+    #[test]
+    fn too_many_words_panic() {
+        let mut a = RunRng::new(ChaCha8Rng::seed_from_u64(1), 64);
+        let caught =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| a.words(10_000).len()));
+        assert!(caught.is_err());
     }
 }
