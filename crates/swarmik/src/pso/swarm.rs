@@ -425,9 +425,10 @@ impl<'a, O: Objective> Run<'a, O> {
         }
     }
 
-    /// Synchronous personal- and global-best update; returns whether gbest improved. The
-    /// personal bests are updated with selects, not branches: which particles improve is
-    /// too irregular for branch prediction, and a row of `d` values is short.
+    /// Synchronous personal- and global-best update; returns whether gbest improved. (The
+    /// personal bests are written as selects, which the compiler turns into a minimum and a
+    /// conditional copy of the row; a bit-mask blend over all `n·d` coordinates, to avoid
+    /// that branch, measured 11 % slower per evaluation.)
     fn update_bests(&mut self) -> bool {
         let d = self.d;
         let mut best = None;
