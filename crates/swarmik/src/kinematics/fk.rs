@@ -488,10 +488,8 @@ pub struct BatchFk {
     n_segments: usize,
     /// Whether to run the AVX2 kernel (true only if the CPU has AVX2).
     avx2: bool,
-    /// Whether chunk visits run the AVX-512 kernel on eight joint vectors at a time (true
-    /// only if the CPU has AVX-512 F and DQ, and AVX2).
-    avx512: bool,
-    /// The AVX-512 kernel's scratch space (made only if the CPU has AVX-512).
+    /// The AVX-512 kernel's scratch space: present exactly when chunk visits run that kernel
+    /// on eight joint vectors at a time (only if the CPU has AVX-512 F and DQ, and AVX2).
     #[cfg(target_arch = "x86_64")]
     wide: Option<Box<avx512::Wide>>,
 }
@@ -583,7 +581,6 @@ impl BatchFk {
             dof: robot.dof(),
             n_segments: n,
             avx2: false,
-            avx512: false,
             #[cfg(target_arch = "x86_64")]
             wide: None,
         };
@@ -595,16 +592,28 @@ impl BatchFk {
     /// bits either way, so this matters only for speed comparisons.
     pub fn set_kernel(&mut self, kernel: BatchKernel) {
         self.avx2 = kernel != BatchKernel::Portable && has_avx2();
-        self.avx512 = kernel == BatchKernel::Auto && self.avx2 && has_avx512();
         #[cfg(target_arch = "x86_64")]
-        if self.avx512 && self.wide.is_none() {
-            self.wide = Some(Box::new(avx512::Wide::new(self)));
+        {
+            let wide = kernel == BatchKernel::Auto && self.avx2 && has_avx512();
+            self.wide = wide.then(|| Box::new(avx512::Wide::new(self)));
+        }
+    }
+
+    /// Whether chunk visits run the AVX-512 kernel.
+    fn avx512(&self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            self.wide.is_some()
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
         }
     }
 
     /// The name of the widest chunk kernel in use: `"avx512"`, `"avx2"` or `"portable"`.
     pub fn kernel_name(&self) -> &'static str {
-        if self.avx512 {
+        if self.avx512() {
             "avx512"
         } else if self.avx2 {
             "avx2"
@@ -715,7 +724,7 @@ impl BatchFk {
     /// same bits; only the register width and the instruction encoding differ.
     fn run<V: ChunkVisitor>(&mut self, robot: &Robot, qs: &[f64], visit: &mut V) {
         self.check_robot(robot);
-        if self.avx512 {
+        if self.avx512() {
             self.chunks_avx512_checked(qs, visit);
         } else if self.avx2 {
             self.chunks_avx2_checked(qs, visit);
@@ -776,8 +785,8 @@ impl BatchFk {
     fn chunks_avx512_checked<V: ChunkVisitor>(&mut self, qs: &[f64], visit: &mut V) {
         #[cfg(target_arch = "x86_64")]
         {
-            debug_assert!(has_avx2() && has_avx512() && self.wide.is_some());
-            // SAFETY: only called when `self.avx512` is true, which `set_kernel` allows
+            debug_assert!(has_avx2() && has_avx512());
+            // SAFETY: only called when `self.wide` is present, which `set_kernel` allows
             // only if the CPU has AVX2 and AVX-512 F and DQ, so it executes every
             // instruction `chunks_avx512` may contain.
             unsafe { self.chunks_avx512(qs, visit) }
@@ -789,6 +798,7 @@ impl BatchFk {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,avx512f,avx512dq")]
     fn chunks_avx512<V: ChunkVisitor>(&mut self, qs: &[f64], visit: &mut V) {
+        // Taken out for the loop (the kernel borrows `self` and it apart), then put back.
         let Some(mut wide) = self.wide.take() else {
             return self.chunks(qs, visit, |fk, chunk, m| avx2::chunk(fk, chunk, m));
         };
