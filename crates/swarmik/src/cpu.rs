@@ -9,13 +9,27 @@
 //! same IEEE-754 operations in the same order, and Rust never fuses a multiply and an add on
 //! its own; the ChaCha8 words are integer arithmetic); a unit test beside each checks it.
 
-/// Whether the CPU has AVX2 (cached by the standard library after the first query); always
-/// `false` off x86-64.
+/// Whether the CPU has AVX2 and FMA (the set the four-lane kernels are compiled for; cached
+/// by the standard library after the first query); always `false` off x86-64.
 #[inline(always)]
 pub(crate) fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx2")
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Whether the CPU has FMA (the fused multiply-add of the sine/cosine, in hardware);
+/// always `false` off x86-64, where `f64::mul_add` is the platform's own.
+#[inline(always)]
+pub(crate) fn has_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("fma")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -39,13 +53,26 @@ pub(crate) fn has_avx512() -> bool {
     }
 }
 
-/// Whether the CPU has AVX-512 F (the bulk ChaCha8 words need no more); always `false` off
-/// x86-64.
+/// Whether the CPU has AVX-512 F; always `false` off x86-64.
 #[inline(always)]
 pub(crate) fn has_avx512f() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx512f")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Whether the CPU has AVX-512 VL (the bulk ChaCha8 words' 256-bit rotations); always
+/// `false` off x86-64.
+#[inline(always)]
+pub(crate) fn has_avx512vl() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512vl")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {

@@ -25,14 +25,14 @@ pub(crate) mod x4 {
 
     /// `v` in every lane.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn splat(v: f64) -> V {
         _mm256_set1_pd(v)
     }
 
     /// Loads four lanes.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn ld(a: &[f64; WIDTH]) -> V {
         // SAFETY: `a` points to four initialised f64 (unaligned loads are allowed).
         unsafe { _mm256_loadu_pd(a.as_ptr()) }
@@ -40,7 +40,7 @@ pub(crate) mod x4 {
 
     /// Stores four lanes.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn st(a: &mut [f64; WIDTH], v: V) {
         // SAFETY: `a` points to four writable f64 (unaligned stores are allowed).
         unsafe { _mm256_storeu_pd(a.as_mut_ptr(), v) }
@@ -48,63 +48,77 @@ pub(crate) mod x4 {
 
     /// `a + b`.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn add(a: V, b: V) -> V {
         _mm256_add_pd(a, b)
     }
 
     /// `a − b`.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn sub(a: V, b: V) -> V {
         _mm256_sub_pd(a, b)
     }
 
     /// `a · b`.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn mul(a: V, b: V) -> V {
         _mm256_mul_pd(a, b)
     }
 
+    /// `a·b + c`, rounded once.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    pub(crate) fn fma(a: V, b: V, c: V) -> V {
+        _mm256_fmadd_pd(a, b, c)
+    }
+
+    /// `c − a·b`, rounded once.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    pub(crate) fn fnma(a: V, b: V, c: V) -> V {
+        _mm256_fnmadd_pd(a, b, c)
+    }
+
     /// `a / b`.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn div(a: V, b: V) -> V {
         _mm256_div_pd(a, b)
     }
 
     /// `√a`.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn sqrt(a: V) -> V {
         _mm256_sqrt_pd(a)
     }
 
     /// `−v` (a flip of the sign bit, as Rust's negation).
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn neg(v: V) -> V {
         _mm256_xor_pd(v, splat(-0.0))
     }
 
     /// `|v|` (the sign bit cleared).
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn abs(v: V) -> V {
         _mm256_andnot_pd(splat(-0.0), v)
     }
 
     /// `v` with its sign bit flipped where `s`'s is set.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn flip_sign_by(v: V, s: V) -> V {
         _mm256_xor_pd(v, _mm256_and_pd(s, splat(-0.0)))
     }
 
     /// `v` with the sign of `s` (`f64::copysign`).
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn copysign(v: V, s: V) -> V {
         let sign = splat(-0.0);
         _mm256_or_pd(_mm256_andnot_pd(sign, v), _mm256_and_pd(s, sign))
@@ -112,42 +126,42 @@ pub(crate) mod x4 {
 
     /// `if m { a } else { b }`, lane by lane.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn select(m: Mask, a: V, b: V) -> V {
         _mm256_blendv_pd(b, a, m)
     }
 
     /// `a ≤ b` (false if either is NaN).
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn le(a: V, b: V) -> Mask {
         _mm256_cmp_pd::<_CMP_LE_OQ>(a, b)
     }
 
     /// `a ≥ b` (false if either is NaN).
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn ge(a: V, b: V) -> Mask {
         _mm256_cmp_pd::<_CMP_GE_OQ>(a, b)
     }
 
     /// `a = b` (false if either is NaN).
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn eq(a: V, b: V) -> Mask {
         _mm256_cmp_pd::<_CMP_EQ_OQ>(a, b)
     }
 
     /// Either of `a`, `b` is NaN.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn unordered(a: V, b: V) -> Mask {
         _mm256_cmp_pd::<_CMP_UNORD_Q>(a, b)
     }
 
     /// The lanes where `v`'s sign bit is set.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn sign_set(v: V) -> Mask {
         // `select` reads only the sign bit of its mask.
         v
@@ -155,21 +169,21 @@ pub(crate) mod x4 {
 
     /// `a ∧ b`.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn and(a: Mask, b: Mask) -> Mask {
         _mm256_and_pd(a, b)
     }
 
     /// `a ∨ b`.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn or(a: Mask, b: Mask) -> Mask {
         _mm256_or_pd(a, b)
     }
 
     /// `¬a ∧ b`.
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn and_not(a: Mask, b: Mask) -> Mask {
         _mm256_andnot_pd(a, b)
     }
@@ -178,7 +192,7 @@ pub(crate) mod x4 {
     /// bits) for the polynomial values `s`, `c`: a swap where bit 0 of the quadrant is set,
     /// then sign flips from bit 1 of `k` (sine) and of `k + 1` (cosine).
     #[inline]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(crate) fn fix_quadrant(y: V, s: V, c: V) -> (V, V) {
         let yb = _mm256_castpd_si256(y);
         // Bit 0 of `k` moved to the sign bit selects the swap.
@@ -271,6 +285,20 @@ pub(crate) mod x8 {
     #[target_feature(enable = "avx512f,avx512dq")]
     pub(crate) fn mul(a: V, b: V) -> V {
         _mm512_mul_pd(a, b)
+    }
+
+    /// `a·b + c`, rounded once.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn fma(a: V, b: V, c: V) -> V {
+        _mm512_fmadd_pd(a, b, c)
+    }
+
+    /// `c − a·b`, rounded once.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    pub(crate) fn fnma(a: V, b: V, c: V) -> V {
+        _mm512_fnmadd_pd(a, b, c)
     }
 
     /// `a / b`.
@@ -412,16 +440,15 @@ pub(crate) mod x8 {
     #[inline]
     #[target_feature(enable = "avx512f,avx512dq")]
     pub(crate) fn fix_quadrant(y: V, s: V, c: V) -> (V, V) {
+        // The sign bits by `k mod 8` (the permute reads the three low bits of each lane's
+        // `y`): bit 1 of `k` for the sine, bit 1 of `k + 1` for the cosine, as in `x4`.
+        const SIN_SIGN: [f64; 8] = [0.0, 0.0, -0.0, -0.0, 0.0, 0.0, -0.0, -0.0];
+        const COS_SIGN: [f64; 8] = [0.0, -0.0, -0.0, 0.0, 0.0, -0.0, -0.0, 0.0];
         let yb = _mm512_castpd_si512(y);
-        let one = _mm512_set1_epi64(1);
-        let two = _mm512_set1_epi64(2);
-        let odd = _mm512_test_epi64_mask(yb, one);
+        let odd = _mm512_test_epi64_mask(yb, _mm512_set1_epi64(1));
         let (sw, cw) = (select(odd, c, s), select(odd, s, c));
-        let sin_sign = _mm512_castsi512_pd(_mm512_slli_epi64::<62>(_mm512_and_si512(yb, two)));
-        let cos_sign = _mm512_castsi512_pd(_mm512_slli_epi64::<62>(_mm512_and_si512(
-            _mm512_add_epi64(yb, one),
-            two,
-        )));
+        let sin_sign = _mm512_permutexvar_pd(yb, ld(&SIN_SIGN));
+        let cos_sign = _mm512_permutexvar_pd(yb, ld(&COS_SIGN));
         (_mm512_xor_pd(sw, sin_sign), _mm512_xor_pd(cw, cos_sign))
     }
 }

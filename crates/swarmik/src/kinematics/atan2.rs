@@ -160,7 +160,7 @@ macro_rules! lane_atan2 {
 pub(crate) mod avx2 {
     use super::*;
     use crate::simd::x4::*;
-    lane_atan2!("avx2");
+    lane_atan2!("avx2,fma");
 }
 
 /// [`atan2`] on eight lanes at once (AVX-512 F and DQ), for the swarm's fitness.

@@ -34,6 +34,25 @@ impl Robot {
     /// Allocation-free FK into `out` (one frame per end-effector), using `ws` for the
     /// intermediate frames. `q` must have [`Robot::dof`] values (not checked).
     pub fn fk_into(&self, q: &[f64], ws: &mut FkWorkspace, out: &mut [Frame]) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::cpu::has_fma() {
+            // SAFETY: the CPU has FMA.
+            #[allow(unsafe_code)]
+            return unsafe { self.fk_into_fma(q, ws, out) };
+        }
+        self.fk_into_body(q, ws, out);
+    }
+
+    /// [`Robot::fk_into`] compiled with hardware FMA (the frames' fused multiply-adds in
+    /// hardware: the same bits as the software `fma` of a CPU without it, faster).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "fma")]
+    fn fk_into_fma(&self, q: &[f64], ws: &mut FkWorkspace, out: &mut [Frame]) {
+        self.fk_into_body(q, ws, out);
+    }
+
+    #[inline(always)]
+    fn fk_into_body(&self, q: &[f64], ws: &mut FkWorkspace, out: &mut [Frame]) {
         let frames = &mut ws.frames;
         for (i, s) in self.segments().iter().enumerate() {
             let parent = match s.parent {
@@ -228,12 +247,12 @@ impl<const N: usize> RowLanes<N> {
     fn rot_z_trans_z<const WITH_D: bool>(&mut self, j: &JointPart<N>) {
         for l in 0..N {
             let (x, y) = (self.x[l], self.y[l]);
-            self.x[l] = j.c[l] * x + j.s[l] * y;
-            self.y[l] = j.c[l] * y - j.s[l] * x;
+            self.x[l] = j.c[l].mul_add(x, j.s[l] * y);
+            self.y[l] = (-j.s[l]).mul_add(x, j.c[l] * y);
         }
         if WITH_D {
             for l in 0..N {
-                self.p[l] += j.d[l] * self.z[l];
+                self.p[l] = j.d[l].mul_add(self.z[l], self.p[l]);
             }
         }
     }
@@ -242,7 +261,7 @@ impl<const N: usize> RowLanes<N> {
     #[inline(always)]
     fn trans_x(&mut self, a: f64) {
         for l in 0..N {
-            self.p[l] += a * self.x[l];
+            self.p[l] = a.mul_add(self.x[l], self.p[l]);
         }
     }
 
@@ -267,9 +286,9 @@ impl<const N: usize> RowLanes<N> {
     fn trans_x_rot_x(&mut self, a: f64, ca: f64, sa: f64) {
         for l in 0..N {
             let (x, y, z) = (self.x[l], self.y[l], self.z[l]);
-            self.y[l] = ca * y + sa * z;
-            self.z[l] = ca * z - sa * y;
-            self.p[l] += a * x;
+            self.y[l] = ca.mul_add(y, sa * z);
+            self.z[l] = (-sa).mul_add(y, ca * z);
+            self.p[l] = a.mul_add(x, self.p[l]);
         }
     }
 
@@ -657,7 +676,7 @@ impl BatchFk {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     fn eval_avx2(&mut self, qs: &[f64], out: &mut [Frame]) {
         let ne = self.ees.len();
         let dof = self.dof;
@@ -774,7 +793,7 @@ impl BatchFk {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     fn chunks_avx2<V: ChunkVisitor>(&mut self, qs: &[f64], visit: &mut V) {
         self.chunks(qs, visit, |fk, chunk, m| avx2::chunk(fk, chunk, m));
     }
@@ -796,7 +815,7 @@ impl BatchFk {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,avx512f,avx512dq")]
+    #[target_feature(enable = "avx2,fma,avx512f,avx512dq")]
     fn chunks_avx512<V: ChunkVisitor>(&mut self, qs: &[f64], visit: &mut V) {
         // Taken out for the loop (the kernel borrows `self` and it apart), then put back.
         let Some(mut wide) = self.wide.take() else {

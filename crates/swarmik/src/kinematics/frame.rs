@@ -27,16 +27,20 @@ pub struct Frame {
 /// Adds `a + s·b` component-wise.
 #[inline(always)]
 fn axpy(a: [f64; 3], s: f64, b: [f64; 3]) -> [f64; 3] {
-    [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]]
+    [
+        s.mul_add(b[0], a[0]),
+        s.mul_add(b[1], a[1]),
+        s.mul_add(b[2], a[2]),
+    ]
 }
 
 /// `s·a + t·b` component-wise.
 #[inline(always)]
 fn lin2(s: f64, a: [f64; 3], t: f64, b: [f64; 3]) -> [f64; 3] {
     [
-        s * a[0] + t * b[0],
-        s * a[1] + t * b[1],
-        s * a[2] + t * b[2],
+        s.mul_add(a[0], t * b[0]),
+        s.mul_add(a[1], t * b[1]),
+        s.mul_add(a[2], t * b[2]),
     ]
 }
 

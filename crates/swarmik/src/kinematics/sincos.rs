@@ -41,15 +41,18 @@ pub(crate) const C: [f64; 6] = [
     4.166_666_666_666_659_292_18e-2,
 ];
 
-/// The two degree-5 polynomials in `z = r²`, by Estrin's scheme (three independent pairs
-/// joined by `z²` and `z⁴`: half the dependency chain of Horner's rule).
+/// The two degree-5 polynomials in `z = r²`, by Estrin's scheme with fused multiply-adds
+/// (three independent pairs joined by `z² = z2` and `z⁴ = z4`: half the dependency chain of
+/// Horner's rule).
 #[inline(always)]
-fn polys(z: f64) -> (f64, f64) {
-    let z2 = z * z;
-    let z4 = z2 * z2;
-    let ps = (S[4] * z + S[5]) + z2 * (S[2] * z + S[3]) + z4 * (S[0] * z + S[1]);
-    let pc = (C[4] * z + C[5]) + z2 * (C[2] * z + C[3]) + z4 * (C[0] * z + C[1]);
-    (ps, pc)
+fn polys(z: f64, z2: f64, z4: f64) -> (f64, f64) {
+    let p = |q: &[f64; 6]| {
+        let lo = q[4].mul_add(z, q[5]);
+        let mid = q[2].mul_add(z, q[3]);
+        let hi = q[0].mul_add(z, q[1]);
+        z4.mul_add(hi, z2.mul_add(mid, lo))
+    };
+    (p(&S), p(&C))
 }
 
 /// The quadrant fix-up from the bits of `y = x·2/π + 1.5·2⁵²`, whose two lowest mantissa
@@ -74,41 +77,82 @@ fn fix_quadrant(ybits: u64, s: f64, c: f64) -> (f64, f64) {
 }
 
 /// Returns `(sin x, cos x)`.
-#[inline(always)]
+#[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    let y = x * FRAC_2_PI + ROUND_MAGIC;
+    #[cfg(target_arch = "x86_64")]
+    if crate::cpu::has_fma() {
+        // SAFETY: the CPU has FMA.
+        #[allow(unsafe_code)]
+        return unsafe { sin_cos_fma(x) };
+    }
+    sin_cos_body(x)
+}
+
+/// [`sin_cos`] compiled with hardware FMA (the same bits as the software `fma` of a CPU
+/// without it, faster).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+fn sin_cos_fma(x: f64) -> (f64, f64) {
+    sin_cos_body(x)
+}
+
+/// The operations of [`sin_cos`]. Every `mul_add` is IEEE-754's fused multiply-add (one
+/// rounding), the same on every platform, in hardware or in software.
+#[inline(always)]
+fn sin_cos_body(x: f64) -> (f64, f64) {
+    let y = x.mul_add(FRAC_2_PI, ROUND_MAGIC);
     let k = y - ROUND_MAGIC;
-    let r = (x - k * PIO2_HI) - k * PIO2_LO;
+    let r = (-k).mul_add(PIO2_LO, (-k).mul_add(PIO2_HI, x));
     let z = r * r;
-    let (ps, pc) = polys(z);
-    let s = r + r * z * ps;
-    let c = 1.0 - 0.5 * z + z * z * pc;
+    let z2 = z * z;
+    let (ps, pc) = polys(z, z2, z2 * z2);
+    let s = (r * z).mul_add(ps, r);
+    let c = z2.mul_add(pc, (-0.5f64).mul_add(z, 1.0));
     // x = k·π/2 + r: sin x and cos x are ±sin r or ±cos r by k mod 4.
     fix_quadrant(y.to_bits(), s, c)
 }
 
 /// `(sin x, cos x)` of every lane, with exactly the operations of [`sin_cos`] (so the same
 /// bits), written stage by stage over the whole array so that each stage is one packed
-/// instruction per register on SSE2.
-#[inline(always)]
+/// instruction per register.
+#[inline]
 pub(crate) fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::cpu::has_fma() {
+        // SAFETY: the CPU has FMA.
+        #[allow(unsafe_code)]
+        return unsafe { sin_cos_lanes_fma(x) };
+    }
+    sin_cos_lanes_body(x)
+}
+
+/// [`sin_cos_lanes`] compiled with hardware FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+fn sin_cos_lanes_fma<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+    sin_cos_lanes_body(x)
+}
+
+#[inline(always)]
+fn sin_cos_lanes_body<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
     let mut yb = [0u64; N];
     let mut r = [0.0; N];
     let mut z = [0.0; N];
     for l in 0..N {
-        let y = x[l] * FRAC_2_PI + ROUND_MAGIC;
+        let y = x[l].mul_add(FRAC_2_PI, ROUND_MAGIC);
         yb[l] = y.to_bits();
         let k = y - ROUND_MAGIC;
-        r[l] = (x[l] - k * PIO2_HI) - k * PIO2_LO;
+        r[l] = (-k).mul_add(PIO2_LO, (-k).mul_add(PIO2_HI, x[l]));
         z[l] = r[l] * r[l];
     }
     let mut s = [0.0; N];
     let mut c = [0.0; N];
     for l in 0..N {
-        let zl = z[l];
-        let (ps, pc) = polys(zl);
-        s[l] = r[l] + r[l] * zl * ps;
-        c[l] = 1.0 - 0.5 * zl + zl * zl * pc;
+        let (rl, zl) = (r[l], z[l]);
+        let z2 = zl * zl;
+        let (ps, pc) = polys(zl, z2, z2 * z2);
+        s[l] = (rl * zl).mul_add(ps, rl);
+        c[l] = z2.mul_add(pc, (-0.5f64).mul_add(zl, 1.0));
     }
     let mut sin = [0.0; N];
     let mut cos = [0.0; N];

@@ -74,22 +74,22 @@ pub(super) mod avx2 {
 
     impl Src<'_> {
         #[inline]
-        #[target_feature(enable = "avx2")]
+        #[target_feature(enable = "avx2,fma")]
         fn p(&self, i: usize) -> V {
             ld(&self.0.p[i])
         }
 
         #[inline]
-        #[target_feature(enable = "avx2")]
+        #[target_feature(enable = "avx2,fma")]
         fn r(&self, c: usize, i: usize) -> V {
             ld(&self.0.r[c][i])
         }
     }
 
-    lane_fitness!("avx2");
+    lane_fitness!("avx2,fma");
 
     /// `PoseObjective::chunk_fitness_lanes` on AVX2. Only callable where the CPU has AVX2.
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     pub(in crate::objective) fn chunk_fitness(
         obj: &PoseObjective<'_>,
         poses: &ChunkPoses<'_>,

@@ -287,8 +287,9 @@ impl<'a, O: Objective> Run<'a, O> {
         let shi: Vec<f64> = hi.iter().zip(&range).map(|(h, r)| h + widen * r).collect();
         let vmax: Vec<f64> = range.iter().map(|r| cfg.velocity_clamp * r).collect();
         let tiles = Tiles::new(n, &vmax, &slo, &shi);
-        // The largest bulk draw: the initialisation's 2·n·d 64-bit words.
-        let rng = RunRng::new(ChaCha8Rng::seed_from_u64(seed), 4 * n * d);
+        // The largest bulk draw: the initialisation's 2·n·d 64-bit words, or a move's.
+        let words = (4 * n * d).max(move_words(n * d));
+        let rng = RunRng::new(ChaCha8Rng::seed_from_u64(seed), words);
         let diagonal = range.iter().map(|r| r * r).sum::<f64>().sqrt();
         Self {
             cfg,
@@ -368,7 +369,7 @@ impl<'a, O: Objective> Run<'a, O> {
     /// prediction).
     fn move_buffered<const REFLECT: bool>(&mut self, w: f64, c1: f64, c2: f64) {
         self.tiles.set_gbest(&self.gbest);
-        let words = self.rng.words(2 * self.n * self.d);
+        let words = self.rng.words(move_words(self.n * self.d));
         self.tiles
             .move_all::<REFLECT>(&mut self.x, &mut self.v, &self.pbest, words, [w, c1, c2]);
     }
@@ -688,8 +689,9 @@ impl Tiles {
         self.move_loop::<REFLECT>(x, v, p, r, wc);
     }
 
-    /// The loop of [`Tiles::move_all`]: plain indexed loads over slices of one length (no
-    /// bounds checks left), which the compiler vectorises.
+    /// The loop of [`Tiles::move_all`]: groups of eight coordinates, each taking sixteen
+    /// words (see [`Tiles::move_all`]), over slices of one length (no bounds checks left),
+    /// which the compiler vectorises, then the last, partial group.
     #[inline(always)]
     fn move_loop<const REFLECT: bool>(
         &self,
@@ -697,34 +699,86 @@ impl Tiles {
         v: &mut [f64],
         p: &[f64],
         r: &[u32],
-        [w, c1, c2]: [f64; 3],
+        wc: [f64; 3],
     ) {
         let len = x.len();
-        let (v, p, r) = (&mut v[..len], &p[..len], &r[..2 * len]);
+        let (v, p, r) = (&mut v[..len], &p[..len], &r[..move_words(len)]);
         let (gbest, vmax) = (&self.gbest[..len], &self.vmax[..len]);
         let (slo, shi) = (&self.slo[..len], &self.shi[..len]);
-        for k in 0..len {
-            let (r1, r2) = (unit_u32(r[2 * k]), unit_u32(r[2 * k + 1]));
-            let (xk, vk, pk, gk) = (x[k], v[k], p[k], gbest[k]);
-            let (vm, lo, hi) = (vmax[k], slo[k], shi[k]);
-            let vn = w * vk + c1 * r1 * (pk - xk) + c2 * r2 * (gk - xk);
-            // max/min rather than clamp: a NaN velocity becomes ±v_max instead of panicking.
-            let vn = vn.max(-vm).min(vm);
-            let xn = xk + vn;
-            let (below, above) = (xn < lo, xn > hi);
-            let (xe, ve) = if REFLECT {
-                let xr = if below { 2.0 * lo - xn } else { 2.0 * hi - xn };
-                (xr.max(lo).min(hi), -vn)
-            } else {
-                (if below { lo } else { hi }, vn * -0.5)
-            };
-            let out = below | above;
-            let xn = if out { xe } else { xn };
-            // A NaN position (only from a NaN velocity) goes back into the box.
-            x[k] = if xn.is_nan() { lo } else { xn };
-            v[k] = if out { ve } else { vn };
+        let full = len / GROUP * GROUP;
+        let groups = x[..full]
+            .chunks_exact_mut(GROUP)
+            .zip(v[..full].chunks_exact_mut(GROUP))
+            .zip(r.chunks_exact(2 * GROUP))
+            .enumerate();
+        for (g, ((x, v), r)) in groups {
+            let at = g * GROUP..(g + 1) * GROUP;
+            let (p, gbest, vmax) = (&p[at.clone()], &gbest[at.clone()], &vmax[at.clone()]);
+            let (slo, shi) = (&slo[at.clone()], &shi[at]);
+            for b in 0..GROUP {
+                let (r1, r2) = (r[b], r[GROUP + b]);
+                let out = move_one::<REFLECT>(
+                    x[b], v[b], p[b], gbest[b], vmax[b], slo[b], shi[b], r1, r2, wc,
+                );
+                (x[b], v[b]) = out;
+            }
+        }
+        let r = &r[2 * full..];
+        for k in full..len {
+            let b = k - full;
+            let (r1, r2) = (r[b], r[GROUP + b]);
+            (x[k], v[k]) = move_one::<REFLECT>(
+                x[k], v[k], p[k], gbest[k], vmax[k], slo[k], shi[k], r1, r2, wc,
+            );
         }
     }
+}
+
+/// Coordinates per group of the clamp and reflect moves: coordinate `8g + b` takes words
+/// `16g + b` (`r1`) and `16g + 8 + b` (`r2`) of the move's fill.
+const GROUP: usize = 8;
+
+/// The words of a clamp or reflect move of `len` coordinates: sixteen per group of eight.
+fn move_words(len: usize) -> usize {
+    2 * GROUP * len.div_ceil(GROUP)
+}
+
+/// The clamp (`REFLECT = false`) or reflect move of one coordinate: position `xk`,
+/// velocity `vk`, personal and global best `pk`, `gk`, velocity limit `vm`, box
+/// `[lo, hi]`, the words of `r1, r2`; returns the new position and velocity.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn move_one<const REFLECT: bool>(
+    xk: f64,
+    vk: f64,
+    pk: f64,
+    gk: f64,
+    vm: f64,
+    lo: f64,
+    hi: f64,
+    r1: u32,
+    r2: u32,
+    [w, c1, c2]: [f64; 3],
+) -> (f64, f64) {
+    let (r1, r2) = (unit_u32(r1), unit_u32(r2));
+    let vn = w * vk + c1 * r1 * (pk - xk) + c2 * r2 * (gk - xk);
+    // Selects rather than `clamp` (which panics on NaN) or `max`/`min` (whose NaN handling
+    // costs a compare and a blend each): a NaN velocity fails the first comparison and
+    // becomes −v_max.
+    let vn = if vn > -vm { vn } else { -vm };
+    let vn = if vn < vm { vn } else { vm };
+    let xn = xk + vn;
+    let (below, above) = (xn < lo, xn > hi);
+    let (xe, ve) = if REFLECT {
+        let xr = if below { 2.0 * lo - xn } else { 2.0 * hi - xn };
+        (xr.max(lo).min(hi), -vn)
+    } else {
+        (if below { lo } else { hi }, vn * -0.5)
+    };
+    let out = below | above;
+    let xn = if out { xe } else { xn };
+    // A NaN position (only from a NaN velocity) goes back into the box.
+    (if xn.is_nan() { lo } else { xn }, if out { ve } else { vn })
 }
 
 /// A word as `rng.random::<f64>()` turns it into a number in `[0, 1)` (the top 53 bits).
@@ -842,7 +896,7 @@ mod tests {
             let mut x: Vec<f64> = (0..len).map(|_| 6.0 * rng.random::<f64>() - 3.0).collect();
             let mut v: Vec<f64> = (0..len).map(|_| 4.0 * rng.random::<f64>() - 2.0).collect();
             let p: Vec<f64> = (0..len).map(|_| 6.0 * rng.random::<f64>() - 3.0).collect();
-            let r: Vec<u32> = (0..2 * len).map(|_| rng.random()).collect();
+            let r: Vec<u32> = (0..move_words(len)).map(|_| rng.random()).collect();
             v[0] = f64::NAN;
             if len > 3 {
                 x[3] = 1e300;

@@ -1,23 +1,35 @@
 //! A run's random stream: `rand_chacha`'s ChaCha8 generator, with its bulk fills computed in
-//! bulk.
+//! bulk, eight blocks side by side.
 //!
 //! The initialisation and the clamp and reflect moves draw all their words up front
-//! (`swarm.rs`). On a CPU with AVX-512 F those words are computed here, four ChaCha8 blocks
-//! per 512-bit register with the rotations as single instructions, straight from the
-//! generator's key, stream and word position; elsewhere they come from `Rng::fill`. Both give
-//! the same words: ChaCha8 is a fixed function of (key, stream, block counter), and the unit
-//! tests compare the two word for word, at odd word positions and across the counter's
-//! 32-bit carry. Moving the generator past the words (`set_word_pos`) makes it compute a
-//! buffer of blocks again, so that is put off until the generator itself is next used
-//! ([`RunRng::rng`]): consecutive bulk fills never touch it. `rand_chacha` stays the
-//! generator of record (seeding, seeking, every other draw).
+//! (`swarm.rs`) through [`RunRng::words`]. A fill is made of *units* of eight consecutive
+//! ChaCha8 blocks of the generator's stream, and hands out each unit's 128 words in *lane
+//! order*: word `w` of all eight blocks, then word `w + 1` of all eight, so that eight
+//! consecutive coordinates of a move find their words side by side (fill word `8w + b` of a
+//! unit is word `w` of its block `b`). This is the order in which a vector kernel computes
+//! them: on a CPU with AVX-512 F and VL the blocks are computed here, sixteen (or, for an
+//! odd last unit, eight) at a time, one block per 32-bit lane, straight from the generator's key, stream and block counter, with no
+//! transposition; elsewhere the blocks come from `Rng::fill` and are reordered. Both give
+//! the same words: ChaCha8 is a fixed function of (key, stream, block counter), and the
+//! unit tests compare the two with the generator's own `next_u32`s, at every word position
+//! within a block and across the counter's 32-bit carry.
+//!
+//! A fill starts at the first block boundary at or after the stream position (the words of
+//! a partly used block are skipped), takes whole units, and leaves the stream after its last
+//! unit (the unused rest of that unit is skipped). Moving the generator there
+//! (`set_word_pos`) makes it compute a buffer of blocks again, so that is put off until the
+//! generator itself is next used ([`RunRng::rng`]): consecutive bulk fills never touch it.
+//! `rand_chacha` stays the generator of record (seeding, seeking, every other draw).
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 /// Words per ChaCha block.
-#[cfg(target_arch = "x86_64")]
 const BLOCK_WORDS: usize = 16;
+/// Blocks per unit of a fill.
+const UNIT_BLOCKS: usize = 8;
+/// Words per unit of a fill.
+pub(crate) const UNIT_WORDS: usize = UNIT_BLOCKS * BLOCK_WORDS;
 
 /// A run's generator and the bulk fills drawn from it.
 pub(crate) struct RunRng {
@@ -25,13 +37,14 @@ pub(crate) struct RunRng {
     /// Where the generator's stream really is, when bulk fills have moved past the position
     /// the generator itself is at.
     pending: Option<u128>,
-    /// The words of the last fill where the generator made them (or of whole blocks
-    /// covering them, on AVX-512).
+    /// The words of the last fill, in lane order, whole units.
     buf: Vec<u32>,
+    /// One unit in stream order (the portable fill's scratch space).
+    unit: Vec<u32>,
     /// The generator's key, as eight little-endian words.
     #[cfg(target_arch = "x86_64")]
     key: [u32; 8],
-    /// Whether the CPU has AVX-512 F (else fills are `Rng::fill`).
+    /// Whether the CPU has AVX-512 F and VL (else fills are `Rng::fill`, reordered).
     #[cfg(target_arch = "x86_64")]
     avx512: bool,
 }
@@ -39,40 +52,28 @@ pub(crate) struct RunRng {
 impl RunRng {
     /// The stream of `rng` from where it is, for bulk fills of up to `words` 32-bit words.
     pub(crate) fn new(rng: ChaCha8Rng, words: usize) -> Self {
+        let len = words.div_ceil(UNIT_WORDS) * UNIT_WORDS;
         #[cfg(target_arch = "x86_64")]
-        {
+        let key = {
             let seed = rng.get_seed();
-            let key = std::array::from_fn(|i| {
+            std::array::from_fn(|i| {
                 u32::from_le_bytes([
                     seed[4 * i],
                     seed[4 * i + 1],
                     seed[4 * i + 2],
                     seed[4 * i + 3],
                 ])
-            });
-            let avx512 = crate::cpu::has_avx512f();
-            // The words may start anywhere in a block: one block more, rounded up to whole
-            // groups of four blocks.
-            let len = if avx512 {
-                (words.div_ceil(BLOCK_WORDS) + 1).div_ceil(4) * 4 * BLOCK_WORDS
-            } else {
-                words
-            };
-            Self {
-                rng,
-                pending: None,
-                buf: vec![0; len],
-                key,
-                avx512,
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            Self {
-                rng,
-                pending: None,
-                buf: vec![0; words],
-            }
+            })
+        };
+        Self {
+            rng,
+            pending: None,
+            buf: vec![0; len],
+            unit: vec![0; UNIT_WORDS],
+            #[cfg(target_arch = "x86_64")]
+            key,
+            #[cfg(target_arch = "x86_64")]
+            avx512: crate::cpu::has_avx512f() && crate::cpu::has_avx512vl(),
         }
     }
 
@@ -85,125 +86,169 @@ impl RunRng {
         &mut self.rng
     }
 
-    /// The next `n` 32-bit words of the stream, exactly as `n` calls of `rng().next_u32()`
-    /// give them, computed in bulk where the CPU allows. Panics if `n` is more than the
-    /// words this was made for.
+    /// The next `n` 32-bit words of the stream in lane order (see the module
+    /// documentation): `ceil(n / 128)` units of eight blocks from the next block boundary
+    /// on. Panics if `n` is more than the words this was made for.
     pub(crate) fn words(&mut self, n: usize) -> &[u32] {
+        let units = n.div_ceil(UNIT_WORDS);
+        assert!(
+            units * UNIT_WORDS <= self.buf.len(),
+            "RunRng::words: more words than it was made for"
+        );
+        let pos = match self.pending {
+            Some(pos) => pos,
+            None => self.rng.get_word_pos(),
+        };
+        let first_block = pos.div_ceil(BLOCK_WORDS as u128);
+        let end = (first_block + (units * UNIT_BLOCKS) as u128) * BLOCK_WORDS as u128;
         #[cfg(target_arch = "x86_64")]
         if self.avx512 {
-            let pos = match self.pending {
-                Some(pos) => pos,
-                None => self.rng.get_word_pos(),
-            };
-            let first_block = (pos / BLOCK_WORDS as u128) as u64;
-            let offset = (pos % BLOCK_WORDS as u128) as usize;
-            let groups = (offset + n).div_ceil(4 * BLOCK_WORDS);
-            assert!(
-                4 * BLOCK_WORDS * groups <= self.buf.len(),
-                "RunRng::words: more words than it was made for"
-            );
             let stream = self.rng.get_stream();
-            // SAFETY: the CPU has AVX-512 F (checked in `new`).
+            // SAFETY: the CPU has AVX-512 F and VL (checked in `new`); `buf` holds at least
+            // `units` units (asserted above).
             #[allow(unsafe_code)]
             unsafe {
-                avx512::blocks(&self.key, stream, first_block, groups, &mut self.buf)
+                avx512::units(&self.key, stream, first_block as u64, units, &mut self.buf)
             };
-            self.pending = Some(pos + n as u128);
-            return &self.buf[offset..offset + n];
+            self.pending = Some(end);
+            return &self.buf[..n];
         }
-        if self.pending.is_some() {
-            self.rng();
+        self.pending = None;
+        self.rng.set_word_pos(first_block * BLOCK_WORDS as u128);
+        for out in self.buf.chunks_exact_mut(UNIT_WORDS).take(units) {
+            self.rng.fill(&mut self.unit[..]);
+            for (b, block) in self.unit.chunks_exact(BLOCK_WORDS).enumerate() {
+                for (w, &word) in block.iter().enumerate() {
+                    out[UNIT_BLOCKS * w + b] = word;
+                }
+            }
         }
-        self.rng.fill(&mut self.buf[..n]);
         &self.buf[..n]
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
+    use super::{UNIT_BLOCKS, UNIT_WORDS};
     use std::arch::x86_64::*;
 
     /// "expand 32-byte k".
     const SIGMA: [u32; 4] = [0x6170_7865, 0x3320_646e, 0x7962_2d32, 0x6b20_6574];
 
-    /// Four words repeated in each 128-bit lane.
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn row(w: &[u32; 4]) -> __m512i {
-        // SAFETY: reads the 16 bytes of `w`.
-        #[allow(unsafe_code)]
-        let v = unsafe { _mm_loadu_si128(w.as_ptr().cast()) };
-        _mm512_broadcast_i32x4(v)
-    }
-
-    /// One ChaCha quarter-round on four rows, each row holding one row of four blocks.
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn quarter(a: &mut __m512i, b: &mut __m512i, c: &mut __m512i, d: &mut __m512i) {
-        *a = _mm512_add_epi32(*a, *b);
-        *d = _mm512_rol_epi32::<16>(_mm512_xor_si512(*d, *a));
-        *c = _mm512_add_epi32(*c, *d);
-        *b = _mm512_rol_epi32::<12>(_mm512_xor_si512(*b, *c));
-        *a = _mm512_add_epi32(*a, *b);
-        *d = _mm512_rol_epi32::<8>(_mm512_xor_si512(*d, *a));
-        *c = _mm512_add_epi32(*c, *d);
-        *b = _mm512_rol_epi32::<7>(_mm512_xor_si512(*b, *c));
-    }
-
-    /// `count` groups of four ChaCha8 blocks from block `first` on (the 64-bit counter
-    /// wrapping as `rand_chacha`'s does), written in stream order to `out`, which must hold
-    /// `64·count` words. Callers check that the CPU has AVX-512 F. (Interleaving four
-    /// groups to overlap their dependency chains measured no faster: the out-of-order core
-    /// already overlaps consecutive groups.)
-    #[target_feature(enable = "avx512f")]
-    pub(super) fn blocks(key: &[u32; 8], stream: u64, first: u64, count: usize, out: &mut [u32]) {
-        debug_assert!(out.len() >= 64 * count);
-        let a0 = row(&SIGMA);
-        let b0 = row(&[key[0], key[1], key[2], key[3]]);
-        let c0 = row(&[key[4], key[5], key[6], key[7]]);
-        for (g, out) in out.chunks_exact_mut(64).take(count).enumerate() {
-            // Row 3 of block j of the group: counter (low, high), stream (low, high).
-            let mut d = [0u32; 16];
-            for j in 0..4 {
-                let ctr = first.wrapping_add((4 * g + j) as u64);
-                d[4 * j] = ctr as u32;
-                d[4 * j + 1] = (ctr >> 32) as u32;
-                d[4 * j + 2] = stream as u32;
-                d[4 * j + 3] = (stream >> 32) as u32;
+    /// One pass of the ChaCha8 block function over `$lanes` blocks, one per 32-bit lane of
+    /// the register type of `$add`, `$xor`, `$rol`, `$set1`, `$load`: the blocks
+    /// `first + $base + l`. Evaluates to the sixteen state words after the feed-forward.
+    macro_rules! pass {
+        ($lanes:literal, $key:expr, $stream:expr, $first:expr, $base:expr,
+         $add:ident, $xor:ident, $rol:ident, $set1:ident, $load:ident) => {{
+            let mut input = [$set1(0); 16];
+            for (i, &s) in SIGMA.iter().enumerate() {
+                input[i] = $set1(s as i32);
             }
-            // SAFETY: reads the 64 bytes of a local array.
+            for (i, &k) in $key.iter().enumerate() {
+                input[4 + i] = $set1(k as i32);
+            }
+            let (mut lo, mut hi) = ([0u32; $lanes], [0u32; $lanes]);
+            for l in 0..$lanes {
+                let ctr = $first.wrapping_add(($base + l) as u64);
+                lo[l] = ctr as u32;
+                hi[l] = (ctr >> 32) as u32;
+            }
+            // SAFETY: reads the bytes of two local arrays of one register each.
             #[allow(unsafe_code)]
-            let d0 = unsafe { _mm512_loadu_si512(d.as_ptr().cast()) };
-            let (mut a, mut b, mut c, mut d) = (a0, b0, c0, d0);
-            for _ in 0..4 {
-                quarter(&mut a, &mut b, &mut c, &mut d);
-                // Diagonals: rotate rows 1, 2, 3 left by 1, 2, 3 words, and back.
-                b = _mm512_shuffle_epi32::<0x39>(b);
-                c = _mm512_shuffle_epi32::<0x4E>(c);
-                d = _mm512_shuffle_epi32::<0x93>(d);
-                quarter(&mut a, &mut b, &mut c, &mut d);
-                b = _mm512_shuffle_epi32::<0x93>(b);
-                c = _mm512_shuffle_epi32::<0x4E>(c);
-                d = _mm512_shuffle_epi32::<0x39>(d);
+            unsafe {
+                input[12] = $load(lo.as_ptr().cast());
+                input[13] = $load(hi.as_ptr().cast());
             }
-            let (a, b) = (_mm512_add_epi32(a, a0), _mm512_add_epi32(b, b0));
-            let (c, d) = (_mm512_add_epi32(c, c0), _mm512_add_epi32(d, d0));
-            // Transpose the 4×4 grid of 128-bit rows: register r lane j = row r of block j.
-            let t0 = _mm512_shuffle_i32x4::<0x44>(a, b); // a0 a1 b0 b1
-            let t1 = _mm512_shuffle_i32x4::<0xEE>(a, b); // a2 a3 b2 b3
-            let t2 = _mm512_shuffle_i32x4::<0x44>(c, d); // c0 c1 d0 d1
-            let t3 = _mm512_shuffle_i32x4::<0xEE>(c, d); // c2 c3 d2 d3
-            let blocks = [
-                _mm512_shuffle_i32x4::<0x88>(t0, t2),
-                _mm512_shuffle_i32x4::<0xDD>(t0, t2),
-                _mm512_shuffle_i32x4::<0x88>(t1, t3),
-                _mm512_shuffle_i32x4::<0xDD>(t1, t3),
-            ];
-            for (dst, blk) in out.chunks_exact_mut(16).zip(blocks) {
-                // SAFETY: `dst` is 16 words long.
+            input[14] = $set1($stream as u32 as i32);
+            input[15] = $set1(($stream >> 32) as u32 as i32);
+            let mut x = input;
+            macro_rules! quarter {
+                ($a:literal, $b:literal, $c:literal, $d:literal) => {
+                    x[$a] = $add(x[$a], x[$b]);
+                    x[$d] = $rol::<16>($xor(x[$d], x[$a]));
+                    x[$c] = $add(x[$c], x[$d]);
+                    x[$b] = $rol::<12>($xor(x[$b], x[$c]));
+                    x[$a] = $add(x[$a], x[$b]);
+                    x[$d] = $rol::<8>($xor(x[$d], x[$a]));
+                    x[$c] = $add(x[$c], x[$d]);
+                    x[$b] = $rol::<7>($xor(x[$b], x[$c]));
+                };
+            }
+            for _ in 0..4 {
+                quarter!(0, 4, 8, 12);
+                quarter!(1, 5, 9, 13);
+                quarter!(2, 6, 10, 14);
+                quarter!(3, 7, 11, 15);
+                quarter!(0, 5, 10, 15);
+                quarter!(1, 6, 11, 12);
+                quarter!(2, 7, 8, 13);
+                quarter!(3, 4, 9, 14);
+            }
+            for (x, input) in x.iter_mut().zip(&input) {
+                *x = $add(*x, *input);
+            }
+            x
+        }};
+    }
+
+    /// `units` units of eight ChaCha8 blocks each, from block `first` on (the 64-bit
+    /// counter wrapping as `rand_chacha`'s does), written in lane order to `out`, which must
+    /// hold `128·units` words. Pairs of units are computed sixteen blocks per pass, one per
+    /// lane of a 512-bit register (the low and high eight lanes of state word `w` are words
+    /// `8w..8w + 8` of the first and second unit), an odd last unit eight blocks per pass in
+    /// a 256-bit register. Callers check that the CPU has AVX-512 F and VL.
+    #[target_feature(enable = "avx512f,avx512vl")]
+    pub(super) fn units(key: &[u32; 8], stream: u64, first: u64, units: usize, out: &mut [u32]) {
+        let pairs = units / 2;
+        for (p, out) in out.chunks_exact_mut(2 * UNIT_WORDS).take(pairs).enumerate() {
+            let x = pass!(
+                16,
+                key,
+                stream,
+                first,
+                16 * p,
+                _mm512_add_epi32,
+                _mm512_xor_si512,
+                _mm512_rol_epi32,
+                _mm512_set1_epi32,
+                _mm512_loadu_si512
+            );
+            let (first_unit, second_unit) = out.split_at_mut(UNIT_WORDS);
+            let rows = first_unit
+                .chunks_exact_mut(UNIT_BLOCKS)
+                .zip(second_unit.chunks_exact_mut(UNIT_BLOCKS));
+            for ((a, b), word) in rows.zip(x) {
+                // SAFETY: `a` and `b` are eight words long each.
                 #[allow(unsafe_code)]
                 unsafe {
-                    _mm512_storeu_si512(dst.as_mut_ptr().cast(), blk)
+                    _mm256_storeu_si256(a.as_mut_ptr().cast(), _mm512_castsi512_si256(word));
+                    _mm256_storeu_si256(
+                        b.as_mut_ptr().cast(),
+                        _mm512_extracti64x4_epi64::<1>(word),
+                    );
+                }
+            }
+        }
+        if units % 2 == 1 {
+            let out = &mut out[2 * UNIT_WORDS * pairs..UNIT_WORDS * units];
+            let x = pass!(
+                8,
+                key,
+                stream,
+                first,
+                16 * pairs,
+                _mm256_add_epi32,
+                _mm256_xor_si256,
+                _mm256_rol_epi32,
+                _mm256_set1_epi32,
+                _mm256_loadu_si256
+            );
+            for (a, word) in out.chunks_exact_mut(UNIT_BLOCKS).zip(x) {
+                // SAFETY: `a` is eight words long.
+                #[allow(unsafe_code)]
+                unsafe {
+                    _mm256_storeu_si256(a.as_mut_ptr().cast(), word)
                 };
             }
         }
@@ -215,20 +260,40 @@ mod tests {
     use super::*;
     use rand::{RngCore, SeedableRng};
 
-    /// The bulk words are the generator's next `u32`s, and the generator continues
+    /// The fill `words(len)` would be from a generator at `rng`'s position, made one
+    /// `next_u32` at a time from the definition in the module documentation; moves `rng`
+    /// past it.
+    fn lane_order(rng: &mut ChaCha8Rng, len: usize) -> Vec<u32> {
+        let pos = rng.get_word_pos();
+        rng.set_word_pos(pos.div_ceil(16) * 16);
+        let mut out = Vec::new();
+        for _ in 0..len.div_ceil(UNIT_WORDS) {
+            let stream: Vec<u32> = (0..UNIT_WORDS).map(|_| rng.next_u32()).collect();
+            for w in 0..BLOCK_WORDS {
+                for b in 0..UNIT_BLOCKS {
+                    out.push(stream[BLOCK_WORDS * b + w]);
+                }
+            }
+        }
+        out.truncate(len);
+        out
+    }
+
+    /// The bulk words are the generator's words in lane order, and the generator continues
     /// identically, from word positions at every offset within a block, across the
-    /// counter's 32-bit carry, and for fill lengths that end anywhere in a group of blocks.
+    /// counter's 32-bit carry, and for fill lengths that end anywhere in a unit or pair of
+    /// units.
     #[test]
-    fn bulk_words_are_the_generators_words() {
+    fn bulk_words_are_the_generators_words_in_lane_order() {
         for seed in [0u64, 7, 2020, u64::MAX] {
             let base = ChaCha8Rng::seed_from_u64(seed);
             for start in [0u128, 1, 5, 15, 16, 17, 63, 64, 1001, (1u128 << 36) - 40] {
-                for len in [1usize, 2, 7, 8, 31, 32, 33, 240, 960] {
+                for len in [1usize, 2, 7, 8, 31, 128, 129, 255, 256, 257, 640, 960] {
                     let mut b = base.clone();
                     b.set_word_pos(start);
                     let mut a = RunRng::new(b.clone(), 960);
                     let wa = a.words(len).to_vec();
-                    let wb: Vec<u32> = (0..len).map(|_| b.next_u32()).collect();
+                    let wb = lane_order(&mut b, len);
                     assert_eq!(wa, wb, "seed {seed}, start {start}, len {len}");
                     assert_eq!(a.rng().get_word_pos(), b.get_word_pos());
                     for _ in 0..40 {
@@ -248,7 +313,7 @@ mod tests {
         for step in 0..60 {
             let len = [480, 17, 240, 1][step % 4];
             let wa = a.words(len).to_vec();
-            let wb: Vec<u32> = (0..len).map(|_| b.next_u32()).collect();
+            let wb = lane_order(&mut b, len);
             assert_eq!(wa, wb, "step {step}");
             if step % 3 == 0 {
                 assert_eq!(
@@ -259,6 +324,20 @@ mod tests {
             }
         }
         assert_eq!(a.rng().get_word_pos(), b.get_word_pos());
+    }
+
+    /// A fill's words are distinct draws: no two units of a long fill repeat, and the
+    /// generator's position advances by whole units.
+    #[test]
+    fn fills_take_whole_units() {
+        let mut a = RunRng::new(ChaCha8Rng::seed_from_u64(3), 1024);
+        let before = a.rng().get_word_pos();
+        let w = a.words(300).to_vec();
+        assert_eq!(a.rng().get_word_pos() - before, 3 * UNIT_WORDS as u128);
+        let mut sorted = w.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert!(sorted.len() > 290, "{} distinct of 300", sorted.len());
     }
 
     /// More words than the size given is a programming error, caught.

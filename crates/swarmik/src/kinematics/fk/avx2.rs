@@ -16,7 +16,7 @@ type Joint = JointLanes;
 type Frames<'a> = [PoseLanes];
 
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn load_base(f: &PoseLanes) -> Rows {
     let row = |i: usize| Row {
         x: ld(&f.r[0][i]),
@@ -28,13 +28,13 @@ fn load_base(f: &PoseLanes) -> Rows {
 }
 
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn load_frame(frames: &Frames<'_>, p: usize) -> Rows {
     load_base(&frames[p])
 }
 
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn store_frame(frames: &mut Frames<'_>, i: usize, rows: &Rows) {
     let f = &mut frames[i];
     for (i, r) in rows.iter().enumerate() {
@@ -45,12 +45,12 @@ fn store_frame(frames: &mut Frames<'_>, i: usize, rows: &Rows) {
     }
 }
 
-lane_kernel!("avx2");
+lane_kernel!("avx2,fma");
 
 /// Phase 1: `cos θ`, `sin θ` of every revolute joint and `d` of every prismatic
 /// joint from the joint-major values `qt`.
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn joint_values(
     revolute: &[(usize, usize, f64)],
     prismatic: &[(usize, usize, f64)],
@@ -77,7 +77,7 @@ pub(super) fn constants() -> [[f64; LANES]; 16] {
 /// Lane `l` of `pose` into `out[l]` for the four lanes: the twelve lane arrays (the
 /// values of a [`Frame`] in field order) are transposed in 4×4 blocks by register shuffles.
 #[inline]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub(super) fn unpack(pose: &PoseLanes, mut out: [&mut Frame; 4]) {
     let v = [
         &pose.r[0][0],
@@ -117,7 +117,7 @@ pub(super) fn unpack(pose: &PoseLanes, mut out: [&mut Frame; 4]) {
 const _: () = assert!(std::mem::size_of::<Frame>() == 12 * std::mem::size_of::<f64>());
 
 /// [`BatchFk`]'s phases for the `m` joint vectors of `chunk`, on AVX2.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub(super) fn chunk(fk: &mut BatchFk, chunk: &[f64], m: usize) {
     transpose(chunk, fk.dof, m, &mut fk.qt);
     joint_values(

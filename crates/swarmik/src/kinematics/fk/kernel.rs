@@ -2,8 +2,8 @@
 //! `crate::simd` (`x4`: AVX2, `avx2.rs`; `x8`: AVX-512, `avx512.rs`).
 //!
 //! The body performs exactly the IEEE-754 operations of the portable code in `fk.rs` and
-//! `sincos.rs`, in the same order (the same products, sums and sign flips, no fused
-//! multiply-add), so every kernel gives the same bits; the unit test
+//! `sincos.rs`, in the same order (the same products, sums, fused multiply-adds and sign
+//! flips), so every kernel gives the same bits; the unit test
 //! `dispatched_and_portable_paths_agree_bit_for_bit` checks that. Writing it with explicit
 //! intrinsics keeps the three frame rows in registers, which the compiler does not manage
 //! reliably from the portable lane loops.
@@ -46,7 +46,7 @@ macro_rules! apply {
             LinkOp::Tx { a } => {
                 let a = splat(a);
                 for r in $rows.iter_mut() {
-                    r.p = add(r.p, mul(a, r.x));
+                    r.p = fma(a, r.x, r.p);
                 }
             }
             LinkOp::RxPos => {
@@ -62,14 +62,14 @@ macro_rules! apply {
             LinkOp::TxRxPos { a } => {
                 let a = splat(a);
                 for r in $rows.iter_mut() {
-                    r.p = add(r.p, mul(a, r.x));
+                    r.p = fma(a, r.x, r.p);
                     (r.y, r.z) = (r.z, neg(r.y));
                 }
             }
             LinkOp::TxRxNeg { a } => {
                 let a = splat(a);
                 for r in $rows.iter_mut() {
-                    r.p = add(r.p, mul(a, r.x));
+                    r.p = fma(a, r.x, r.p);
                     (r.y, r.z) = (neg(r.z), r.y);
                 }
             }
@@ -77,9 +77,9 @@ macro_rules! apply {
                 let (a, ca, sa) = (splat(a), splat(ca), splat(sa));
                 for r in $rows.iter_mut() {
                     let (x, y, z) = (r.x, r.y, r.z);
-                    r.y = add(mul(ca, y), mul(sa, z));
-                    r.z = sub(mul(ca, z), mul(sa, y));
-                    r.p = add(r.p, mul(a, x));
+                    r.y = fma(ca, y, mul(sa, z));
+                    r.z = fnma(sa, y, mul(ca, z));
+                    r.p = fma(a, x, r.p);
                 }
             }
             LinkOp::General(ref g) => {
@@ -117,22 +117,22 @@ macro_rules! lane_kernel {
         #[target_feature(enable = $feature)]
         fn sin_cos(x: V, k: &[[f64; WIDTH]; 16]) -> (V, V) {
             let magic = ld(&k[1]);
-            let y = add(mul(x, ld(&k[0])), magic);
+            let y = fma(x, ld(&k[0]), magic);
             let kk = sub(y, magic);
-            let r = sub(sub(x, mul(kk, ld(&k[2]))), mul(kk, ld(&k[3])));
+            let r = fnma(kk, ld(&k[3]), fnma(kk, ld(&k[2]), x));
             let z = mul(r, r);
             let z2 = mul(z, z);
             let z4 = mul(z2, z2);
             let poly = |q: &[[f64; WIDTH]]| {
-                let lo = add(mul(ld(&q[4]), z), ld(&q[5]));
-                let mid = mul(z2, add(mul(ld(&q[2]), z), ld(&q[3])));
-                let hi = mul(z4, add(mul(ld(&q[0]), z), ld(&q[1])));
-                add(add(lo, mid), hi)
+                let lo = fma(ld(&q[4]), z, ld(&q[5]));
+                let mid = fma(ld(&q[2]), z, ld(&q[3]));
+                let hi = fma(ld(&q[0]), z, ld(&q[1]));
+                fma(z4, hi, fma(z2, mid, lo))
             };
             let ps = poly(&k[4..10]);
             let pc = poly(&k[10..16]);
-            let s = add(r, mul(mul(r, z), ps));
-            let c = add(sub(splat(1.0), mul(splat(0.5), z)), mul(mul(z, z), pc));
+            let s = fma(mul(r, z), ps, r);
+            let c = fma(z2, pc, fnma(splat(0.5), z, splat(1.0)));
             fix_quadrant(y, s, c)
         }
 
@@ -162,13 +162,13 @@ macro_rules! lane_kernel {
                 let (c, s) = (ld(&jl.c), ld(&jl.s));
                 for r in cur.iter_mut() {
                     let (x, y) = (r.x, r.y);
-                    r.x = add(mul(c, x), mul(s, y));
-                    r.y = sub(mul(c, y), mul(s, x));
+                    r.x = fma(c, x, mul(s, y));
+                    r.y = fnma(s, x, mul(c, y));
                 }
                 if step.with_d {
                     let d = ld(&jl.d);
                     for r in cur.iter_mut() {
-                        r.p = add(r.p, mul(d, r.z));
+                        r.p = fma(d, r.z, r.p);
                     }
                 }
                 apply!(cur, &step.post);
