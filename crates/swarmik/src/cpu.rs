@@ -6,8 +6,10 @@
 //! and its `atan2` on four or eight lanes (`objective/lanes.rs`, `kinematics/atan2.rs`); the
 //! swarm's clamp/reflect move, the portable loop compiled for AVX-512 (`pso/swarm.rs`); and
 //! the bulk ChaCha8 words, written for AVX-512 (`pso/words.rs`). Each gives the bits of the portable path (the float kernels perform the
-//! same IEEE-754 operations in the same order, and Rust never fuses a multiply and an add on
-//! its own; the ChaCha8 words are integer arithmetic); a unit test beside each checks it.
+//! same IEEE-754 operations in the same order — the FK's fused multiply-adds where the
+//! portable code calls `f64::mul_add`, and nowhere else, since Rust never fuses a multiply and
+//! an add on its own; the ChaCha8 words are integer arithmetic); a unit test beside each
+//! checks it.
 
 /// Whether the CPU has AVX2 and FMA (the set the four-lane kernels are compiled for; cached
 /// by the standard library after the first query); always `false` off x86-64.

@@ -4,11 +4,14 @@
 //! platform `libm` is accurate but opaque to the vectoriser and may differ between
 //! platforms. This version reduces the angle by π/2 (Cody–Waite, two-part constant, exact for
 //! the small quadrant counts of joint angles) and evaluates the Cephes minimax polynomials
-//! (Estrin's scheme) on [−π/4, π/4]. It uses only IEEE-754 `+ − ×` and bit operations on the
-//! same registers — the quadrant count is rounded with the `1.5·2⁵²` trick, which also leaves
+//! (Estrin's scheme) on [−π/4, π/4]. It uses only IEEE-754 `+ − ×`, fused multiply-add
+//! (`f64::mul_add`: one rounding, the same result in hardware and in software) and bit
+//! operations on the same registers — the quadrant count is rounded with the `1.5·2⁵²` trick, which also leaves
 //! it in the low mantissa bits, and the quadrant fix-up is a swap and sign flips by XOR — so it
 //! is deterministic on every platform, has no branch, no call and no float-to-integer
-//! conversion, and a loop over lanes vectorises on baseline x86-64 (SSE2). The error
+//! conversion, and a loop over lanes vectorises. On x86-64 the scalar and lane functions run
+//! compiled with hardware FMA when the CPU has it (a CPU without it calls the platform's
+//! correctly rounded `fma`: the same bits, slower). The error
 //! is within 2 ulp of the true value for |x| < 1e5 (tested against `f64::sin_cos`). Non-finite
 //! input gives NaN.
 

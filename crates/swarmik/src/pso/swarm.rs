@@ -429,7 +429,8 @@ impl<'a, O: Objective> Run<'a, O> {
     /// Synchronous personal- and global-best update; returns whether gbest improved. (The
     /// personal bests are written as selects, which the compiler turns into a minimum and a
     /// conditional copy of the row; a bit-mask blend over all `n·d` coordinates, to avoid
-    /// that branch, measured 11 % slower per evaluation.)
+    /// that branch, measured 11 % slower per evaluation, and masked AVX-512 row copies 2 %
+    /// slower.)
     fn update_bests(&mut self) -> bool {
         let d = self.d;
         let mut best = None;
@@ -637,6 +638,12 @@ impl Tiles {
     fn set_gbest(&mut self, gbest: &[f64]) {
         let len = self.gbest.len();
         if gbest.is_empty() || len < gbest.len() {
+            return;
+        }
+        // Unchanged since the last move (the tiles always hold one value repeated): nothing
+        // to do.
+        let same = |a: &f64, b: &f64| a.to_bits() == b.to_bits();
+        if self.gbest.iter().zip(gbest).all(|(a, b)| same(a, b)) {
             return;
         }
         self.gbest[..gbest.len()].copy_from_slice(gbest);
