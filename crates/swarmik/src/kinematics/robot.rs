@@ -13,7 +13,7 @@
 
 use super::frame::Frame;
 use super::joint::{Joint, JointKind};
-use super::sincos::sin_cos;
+use super::sincos::{sin_cos, sin_cos_body};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -264,7 +264,9 @@ impl Segment {
         let f = match self.motion {
             Motion::Fixed => joint_frame.rot_z_trans_z(self.cs0.0, self.cs0.1, self.d),
             Motion::Revolute(j) => {
-                let (s, c) = sin_cos(self.theta + q[j]);
+                // The body, not the dispatching `sin_cos`: `Robot::fk_into` already runs
+                // compiled with hardware FMA where the CPU has it.
+                let (s, c) = sin_cos_body(self.theta + q[j]);
                 joint_frame.rot_z_trans_z(c, s, self.d)
             }
             Motion::Prismatic(j) => {

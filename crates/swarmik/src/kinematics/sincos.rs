@@ -99,10 +99,11 @@ fn sin_cos_fma(x: f64) -> (f64, f64) {
     sin_cos_body(x)
 }
 
-/// The operations of [`sin_cos`]. Every `mul_add` is IEEE-754's fused multiply-add (one
-/// rounding), the same on every platform, in hardware or in software.
+/// The operations of [`sin_cos`], without its dispatch (for callers already compiled with
+/// hardware FMA, such as `Robot::fk_into`'s). Every `mul_add` is IEEE-754's fused
+/// multiply-add (one rounding), the same on every platform, in hardware or in software.
 #[inline(always)]
-fn sin_cos_body(x: f64) -> (f64, f64) {
+pub(crate) fn sin_cos_body(x: f64) -> (f64, f64) {
     let y = x.mul_add(FRAC_2_PI, ROUND_MAGIC);
     let k = y - ROUND_MAGIC;
     let r = (-k).mul_add(PIO2_LO, (-k).mul_add(PIO2_HI, x));
@@ -117,27 +118,10 @@ fn sin_cos_body(x: f64) -> (f64, f64) {
 
 /// `(sin x, cos x)` of every lane, with exactly the operations of [`sin_cos`] (so the same
 /// bits), written stage by stage over the whole array so that each stage is one packed
-/// instruction per register.
-#[inline]
-pub(crate) fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
-    #[cfg(target_arch = "x86_64")]
-    if crate::cpu::has_fma() {
-        // SAFETY: the CPU has FMA.
-        #[allow(unsafe_code)]
-        return unsafe { sin_cos_lanes_fma(x) };
-    }
-    sin_cos_lanes_body(x)
-}
-
-/// [`sin_cos_lanes`] compiled with hardware FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "fma")]
-fn sin_cos_lanes_fma<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
-    sin_cos_lanes_body(x)
-}
-
+/// instruction per register. Used by the portable batch FK, which runs only where the CPU
+/// lacks AVX2 and FMA (or in comparisons): it is not dispatched to hardware FMA itself.
 #[inline(always)]
-fn sin_cos_lanes_body<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+pub(crate) fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
     let mut yb = [0u64; N];
     let mut r = [0.0; N];
     let mut z = [0.0; N];
