@@ -188,24 +188,14 @@ pub(crate) mod x4 {
         _mm256_andnot_pd(a, b)
     }
 
-    /// `sincos`'s quadrant fix-up on the bits of `y` (the rounded multiple of π/2 in its low
-    /// bits) for the polynomial values `s`, `c`: a swap where bit 0 of the quadrant is set,
-    /// then sign flips from bit 1 of `k` (sine) and of `k + 1` (cosine).
+    /// `table[k mod 16]` in each lane, `k` in the four low bits of `y`'s bits (`sincos`'s
+    /// rounded multiple of π/8): a gather, its indices masked to the table.
     #[inline]
     #[target_feature(enable = "avx2,fma")]
-    pub(crate) fn fix_quadrant(y: V, s: V, c: V) -> (V, V) {
-        let yb = _mm256_castpd_si256(y);
-        // Bit 0 of `k` moved to the sign bit selects the swap.
-        let odd = _mm256_castsi256_pd(_mm256_slli_epi64::<63>(yb));
-        let (sw, cw) = (select(odd, c, s), select(odd, s, c));
-        let one = _mm256_set1_epi64x(1);
-        let two = _mm256_set1_epi64x(2);
-        let sin_sign = _mm256_castsi256_pd(_mm256_slli_epi64::<62>(_mm256_and_si256(yb, two)));
-        let cos_sign = _mm256_castsi256_pd(_mm256_slli_epi64::<62>(_mm256_and_si256(
-            _mm256_add_epi64(yb, one),
-            two,
-        )));
-        (_mm256_xor_pd(sw, sin_sign), _mm256_xor_pd(cw, cos_sign))
+    pub(crate) fn lookup16(table: &[f64; 16], y: V) -> V {
+        let i = _mm256_and_si256(_mm256_castpd_si256(y), _mm256_set1_epi64x(15));
+        // SAFETY: every index is in 0..16, inside `table`.
+        unsafe { _mm256_i64gather_pd::<8>(table.as_ptr(), i) }
     }
 }
 
@@ -436,19 +426,13 @@ pub(crate) mod x8 {
         }
     }
 
-    /// [`super::x4::fix_quadrant`] on eight lanes.
+    /// `table[k mod 16]` in each lane, `k` in the four low bits of `y`'s bits: the table
+    /// is two registers and the read one two-source permute (which uses only those bits).
     #[inline]
     #[target_feature(enable = "avx512f,avx512dq")]
-    pub(crate) fn fix_quadrant(y: V, s: V, c: V) -> (V, V) {
-        // The sign bits by `k mod 8` (the permute reads the three low bits of each lane's
-        // `y`): bit 1 of `k` for the sine, bit 1 of `k + 1` for the cosine, as in `x4`.
-        const SIN_SIGN: [f64; 8] = [0.0, 0.0, -0.0, -0.0, 0.0, 0.0, -0.0, -0.0];
-        const COS_SIGN: [f64; 8] = [0.0, -0.0, -0.0, 0.0, 0.0, -0.0, -0.0, 0.0];
-        let yb = _mm512_castpd_si512(y);
-        let odd = _mm512_test_epi64_mask(yb, _mm512_set1_epi64(1));
-        let (sw, cw) = (select(odd, c, s), select(odd, s, c));
-        let sin_sign = _mm512_permutexvar_pd(yb, ld(&SIN_SIGN));
-        let cos_sign = _mm512_permutexvar_pd(yb, ld(&COS_SIGN));
-        (_mm512_xor_pd(sw, sin_sign), _mm512_xor_pd(cw, cos_sign))
+    pub(crate) fn lookup16(table: &[f64; 16], y: V) -> V {
+        let lo: [f64; WIDTH] = std::array::from_fn(|i| table[i]);
+        let hi: [f64; WIDTH] = std::array::from_fn(|i| table[WIDTH + i]);
+        _mm512_permutex2var_pd(ld(&lo), _mm512_castpd_si512(y), ld(&hi))
     }
 }

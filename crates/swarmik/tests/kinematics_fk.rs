@@ -468,11 +468,13 @@ fn quarter_turn_twists_are_exact_and_others_are_not_rounded() {
             "alpha = {alpha}"
         );
     }
-    // Angles that are not quarter turns keep their exact sine and cosine.
+    // Angles that are not quarter turns keep their sine and cosine (to the 2 ulp of
+    // `sin_cos`).
     for alpha in [1.5, std::f64::consts::FRAC_PI_2 + 1e-12, -0.3] {
         match FixedTransform::dh_link(1.0, alpha) {
             FixedTransform::TransXRotX { ca, sa, .. } => {
-                assert!((ca - alpha.cos()).abs() < 1e-16 && (sa - alpha.sin()).abs() < 1e-16);
+                let eps = 2.0 * f64::EPSILON;
+                assert!((ca - alpha.cos()).abs() <= eps && (sa - alpha.sin()).abs() <= eps);
                 assert!(ca != 0.0, "alpha = {alpha} was rounded to a quarter turn");
             }
             other => panic!("unexpected link {other:?}"),

@@ -2,81 +2,99 @@
 //!
 //! Forward kinematics spends much of its time in `sin` and `cos` of the joint angles. The
 //! platform `libm` is accurate but opaque to the vectoriser and may differ between
-//! platforms. This version reduces the angle by π/2 (Cody–Waite, two-part constant, exact for
-//! the small quadrant counts of joint angles) and evaluates the Cephes minimax polynomials
-//! (Estrin's scheme) on [−π/4, π/4]. It uses only IEEE-754 `+ − ×`, fused multiply-add
-//! (`f64::mul_add`: one rounding, the same result in hardware and in software) and bit
-//! operations on the same registers — the quadrant count is rounded with the `1.5·2⁵²` trick, which also leaves
-//! it in the low mantissa bits, and the quadrant fix-up is a swap and sign flips by XOR — so it
-//! is deterministic on every platform, has no branch, no call and no float-to-integer
-//! conversion, and a loop over lanes vectorises. On x86-64 the scalar and lane functions run
-//! compiled with hardware FMA when the CPU has it (a CPU without it calls the platform's
-//! correctly rounded `fma`: the same bits, slower). The error
-//! is within 2 ulp of the true value for |x| < 1e5 (tested against `f64::sin_cos`). Non-finite
-//! input gives NaN.
+//! platforms. This version reduces the angle by π/8 (Cody–Waite, two-part constant, exact for
+//! the small counts of joint angles): `x = k·π/8 + r`, `|r| ≤ π/16`. It evaluates the Taylor
+//! polynomials of `sin r` (to `r¹¹`) and `cos r` (to `r¹⁰`), whose truncation error on that
+//! interval is below 1e-17, by Horner's rule, and combines them with `sin(kπ/8)` and
+//! `cos(kπ/8)` from two 16-entry tables indexed by `k mod 16`:
+//! `sin x = S_k·cos r + C_k·sin r`, `cos x = C_k·cos r − S_k·sin r`. It uses only IEEE-754
+//! `+ − ×`, fused multiply-add (`f64::mul_add`: one rounding, the same result in hardware and
+//! in software) and a table read — `k` is rounded with the `1.5·2⁵²` trick, which also leaves
+//! it in the low mantissa bits, so the table index is four bits of `y` — so it is
+//! deterministic on every platform, has no branch, no call and no float-to-integer
+//! conversion. On AVX-512 each table is two registers and a read is one permute; on AVX2 it is
+//! a gather. The scalar function runs compiled with hardware FMA when the CPU has it (a CPU
+//! without it calls the platform's correctly rounded `fma`: the same bits, slower). The error
+//! is within 2 ulp of the true value for |x| < 1e5 (tested against `f64::sin_cos`).
+//! Non-finite input gives NaN.
 
-// The constants keep the digits they are published with (fdlibm, Cephes); lane loops index
-// several arrays in step, which is what the vectoriser needs to see.
+// Lane loops index several arrays in step, which is what the vectoriser needs to see.
 #![allow(clippy::excessive_precision, clippy::needless_range_loop)]
 
-pub(crate) const FRAC_2_PI: f64 = std::f64::consts::FRAC_2_PI;
-// π/2 split into a 33-bit head and a tail (fdlibm's pio2_1, pio2_1t).
-pub(crate) const PIO2_HI: f64 = 1.570_796_326_734_125_614_17;
-pub(crate) const PIO2_LO: f64 = 6.077_100_506_506_192_249_32e-11;
+use std::f64::consts::FRAC_1_SQRT_2;
+
+/// `8/π`.
+pub(crate) const FRAC_8_PI: f64 = 2.546_479_089_470_325_5;
+// π/8 split into a 33-bit head and a tail (fdlibm's pio2_1 and pio2_1t, divided by 4: exact).
+pub(crate) const PIO8_HI: f64 = 1.570_796_326_734_125_614_17 / 4.0;
+pub(crate) const PIO8_LO: f64 = 6.077_100_506_506_192_249_32e-11 / 4.0;
 /// `1.5·2⁵²`: adding it rounds to an integer (ties to even) for |y| < 2⁵¹ and leaves that
 /// integer in the low mantissa bits.
 pub(crate) const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
-pub(crate) const S: [f64; 6] = [
-    1.589_623_015_765_465_680_60e-10,
-    -2.505_074_776_285_780_728_66e-8,
-    2.755_731_362_138_572_452_13e-6,
-    -1.984_126_982_958_953_859_96e-4,
-    8.333_333_333_322_118_588_78e-3,
-    -1.666_666_666_666_663_072_95e-1,
+/// `(−1)ⁱ⁺¹ / (2i + 3)!`: `sin r = r + r·z·(S₀ + z·(S₁ + …))`, `z = r²`.
+pub(crate) const S: [f64; 5] = [
+    -1.0 / 6.0,
+    1.0 / 120.0,
+    -1.0 / 5040.0,
+    1.0 / 362_880.0,
+    -1.0 / 39_916_800.0,
 ];
-pub(crate) const C: [f64; 6] = [
-    -1.135_853_652_138_768_173_00e-11,
-    2.087_570_084_197_473_167_78e-9,
-    -2.755_731_417_929_673_881_12e-7,
-    2.480_158_728_885_170_453_48e-5,
-    -1.388_888_888_887_305_641_16e-3,
-    4.166_666_666_666_659_292_18e-2,
+/// `(−1)ⁱ⁺¹ / (2i + 2)!`: `cos r = 1 + z·(C₀ + z·(C₁ + …))`.
+pub(crate) const C: [f64; 5] = [
+    -0.5,
+    1.0 / 24.0,
+    -1.0 / 720.0,
+    1.0 / 40_320.0,
+    -1.0 / 3_628_800.0,
 ];
 
-/// The two degree-5 polynomials in `z = r²`, by Estrin's scheme with fused multiply-adds
-/// (three independent pairs joined by `z² = z2` and `z⁴ = z4`: half the dependency chain of
-/// Horner's rule).
-#[inline(always)]
-fn polys(z: f64, z2: f64, z4: f64) -> (f64, f64) {
-    let p = |q: &[f64; 6]| {
-        let lo = q[4].mul_add(z, q[5]);
-        let mid = q[2].mul_add(z, q[3]);
-        let hi = q[0].mul_add(z, q[1]);
-        z4.mul_add(hi, z2.mul_add(mid, lo))
-    };
-    (p(&S), p(&C))
-}
+/// `sin(kπ/8)`, `k = 0 … 15`, correctly rounded.
+pub(crate) const SIN16: [f64; 16] = [
+    0.0,
+    0.382_683_432_365_089_8,
+    FRAC_1_SQRT_2,
+    0.923_879_532_511_286_7,
+    1.0,
+    0.923_879_532_511_286_7,
+    FRAC_1_SQRT_2,
+    0.382_683_432_365_089_8,
+    0.0,
+    -0.382_683_432_365_089_8,
+    -FRAC_1_SQRT_2,
+    -0.923_879_532_511_286_7,
+    -1.0,
+    -0.923_879_532_511_286_7,
+    -FRAC_1_SQRT_2,
+    -0.382_683_432_365_089_8,
+];
+/// `cos(kπ/8)`, `k = 0 … 15`, correctly rounded.
+pub(crate) const COS16: [f64; 16] = [
+    1.0,
+    0.923_879_532_511_286_7,
+    FRAC_1_SQRT_2,
+    0.382_683_432_365_089_8,
+    0.0,
+    -0.382_683_432_365_089_8,
+    -FRAC_1_SQRT_2,
+    -0.923_879_532_511_286_7,
+    -1.0,
+    -0.923_879_532_511_286_7,
+    -FRAC_1_SQRT_2,
+    -0.382_683_432_365_089_8,
+    0.0,
+    0.382_683_432_365_089_8,
+    FRAC_1_SQRT_2,
+    0.923_879_532_511_286_7,
+];
 
-/// The quadrant fix-up from the bits of `y = x·2/π + 1.5·2⁵²`, whose two lowest mantissa
-/// bits are `k mod 4` (two's complement, so negative `k` works too):
-///
-/// * odd `k` swaps sine and cosine (`t = (s ⊕ c) ∧ mask` exchanges them by two XORs);
-/// * bit 1 of `k` negates the sine, bit 1 of `k + 1` the cosine (an XOR of the sign bit).
-///
-/// Only 64-bit AND, XOR, add, subtract and shift, which SSE2 has in packed form, so a loop
-/// over lanes stays vectorised; the result is exactly `±s` or `±c`.
+/// `P(z) = q₀ + z·(q₁ + z·(q₂ + z·(q₃ + z·q₄)))` by Horner's rule with fused multiply-adds.
 #[inline(always)]
-fn fix_quadrant(ybits: u64, s: f64, c: f64) -> (f64, f64) {
-    let (sb, cb) = (s.to_bits(), c.to_bits());
-    let swap = 0u64.wrapping_sub(ybits & 1);
-    let t = (sb ^ cb) & swap;
-    let sin_sign = (ybits & 2) << 62;
-    let cos_sign = (ybits.wrapping_add(1) & 2) << 62;
-    (
-        f64::from_bits((sb ^ t) ^ sin_sign),
-        f64::from_bits((cb ^ t) ^ cos_sign),
-    )
+fn horner(q: &[f64; 5], z: f64) -> f64 {
+    let p = q[4].mul_add(z, q[3]);
+    let p = p.mul_add(z, q[2]);
+    let p = p.mul_add(z, q[1]);
+    p.mul_add(z, q[0])
 }
 
 /// Returns `(sin x, cos x)`.
@@ -104,47 +122,28 @@ fn sin_cos_fma(x: f64) -> (f64, f64) {
 /// multiply-add (one rounding), the same on every platform, in hardware or in software.
 #[inline(always)]
 pub(crate) fn sin_cos_body(x: f64) -> (f64, f64) {
-    let y = x.mul_add(FRAC_2_PI, ROUND_MAGIC);
+    let y = x.mul_add(FRAC_8_PI, ROUND_MAGIC);
     let k = y - ROUND_MAGIC;
-    let r = (-k).mul_add(PIO2_LO, (-k).mul_add(PIO2_HI, x));
+    let r = (-k).mul_add(PIO8_LO, (-k).mul_add(PIO8_HI, x));
     let z = r * r;
-    let z2 = z * z;
-    let (ps, pc) = polys(z, z2, z2 * z2);
-    let s = (r * z).mul_add(ps, r);
-    let c = z2.mul_add(pc, (-0.5f64).mul_add(z, 1.0));
-    // x = k·π/2 + r: sin x and cos x are ±sin r or ±cos r by k mod 4.
-    fix_quadrant(y.to_bits(), s, c)
+    let sr = (r * z).mul_add(horner(&S, z), r);
+    let cr = z.mul_add(horner(&C, z), 1.0);
+    // x = k·π/8 + r; the four low bits of `y` are k mod 16 (two's complement).
+    let i = (y.to_bits() & 15) as usize;
+    let (sk, ck) = (SIN16[i], COS16[i]);
+    (sk.mul_add(cr, ck * sr), (-sk).mul_add(sr, ck * cr))
 }
 
 /// `(sin x, cos x)` of every lane, with exactly the operations of [`sin_cos`] (so the same
-/// bits), written stage by stage over the whole array so that each stage is one packed
-/// instruction per register. Used by the portable batch FK, which runs only where the CPU
-/// lacks AVX2 and FMA (or in comparisons): it is not dispatched to hardware FMA itself.
+/// bits), written stage by stage over the whole array. Used by the portable batch FK, which
+/// runs only where the CPU lacks AVX2 and FMA (or in comparisons): it is not dispatched to
+/// hardware FMA itself.
 #[inline(always)]
 pub(crate) fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
-    let mut yb = [0u64; N];
-    let mut r = [0.0; N];
-    let mut z = [0.0; N];
-    for l in 0..N {
-        let y = x[l].mul_add(FRAC_2_PI, ROUND_MAGIC);
-        yb[l] = y.to_bits();
-        let k = y - ROUND_MAGIC;
-        r[l] = (-k).mul_add(PIO2_LO, (-k).mul_add(PIO2_HI, x[l]));
-        z[l] = r[l] * r[l];
-    }
-    let mut s = [0.0; N];
-    let mut c = [0.0; N];
-    for l in 0..N {
-        let (rl, zl) = (r[l], z[l]);
-        let z2 = zl * zl;
-        let (ps, pc) = polys(zl, z2, z2 * z2);
-        s[l] = (rl * zl).mul_add(ps, rl);
-        c[l] = z2.mul_add(pc, (-0.5f64).mul_add(zl, 1.0));
-    }
     let mut sin = [0.0; N];
     let mut cos = [0.0; N];
     for l in 0..N {
-        (sin[l], cos[l]) = fix_quadrant(yb[l], s[l], c[l]);
+        (sin[l], cos[l]) = sin_cos_body(x[l]);
     }
     (sin, cos)
 }

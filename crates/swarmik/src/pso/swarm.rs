@@ -658,8 +658,9 @@ impl Tiles {
 
 impl Tiles {
     /// The clamp (`REFLECT = false`) or reflect move of every coordinate: positions `x`,
-    /// velocities `v`, personal bests `p` (all `n·d`, point-major) and the `2·n·d` random
-    /// words `r` (`r1, r2` of each coordinate in turn); `wc = [w, c1, c2]`. On a CPU with
+    /// velocities `v`, personal bests `p` (all `n·d`, point-major) and the random words `r`
+    /// ([`move_words`] of them: coordinate `8g + b` takes `r[16g + b]` for `r1` and
+    /// `r[16g + 8 + b]` for `r2`); `wc = [w, c1, c2]`. On a CPU with
     /// AVX-512 (F, DQ, VL) the same loop runs compiled for it, eight coordinates at a time;
     /// the compiler keeps every IEEE-754 operation as written (it never fuses a multiply and
     /// an add), so both give the same bits.

@@ -10,28 +10,28 @@
 //!
 //! [`BatchFk`]: super::BatchFk
 
-/// The sine/cosine constants of `sincos`, each in all `N` lanes: read from memory as full
-/// register operands (the compiler would otherwise broadcast each from 8 bytes inside the
-/// loop).
+/// The sine/cosine constants of `sincos`, each in all `N` lanes (the last two unused): read
+/// from memory as full register operands (the compiler would otherwise broadcast each from
+/// 8 bytes inside the loop).
 pub(super) fn sin_cos_constants<const N: usize>() -> [[f64; N]; 16] {
-    use crate::kinematics::sincos::{C, FRAC_2_PI, PIO2_HI, PIO2_LO, ROUND_MAGIC, S};
+    use crate::kinematics::sincos::{C, FRAC_8_PI, PIO8_HI, PIO8_LO, ROUND_MAGIC, S};
     let v = [
-        FRAC_2_PI,
+        FRAC_8_PI,
         ROUND_MAGIC,
-        PIO2_HI,
-        PIO2_LO,
+        PIO8_HI,
+        PIO8_LO,
         S[0],
         S[1],
         S[2],
         S[3],
         S[4],
-        S[5],
         C[0],
         C[1],
         C[2],
         C[3],
         C[4],
-        C[5],
+        0.0,
+        0.0,
     ];
     v.map(|v| [v; N])
 }
@@ -116,24 +116,22 @@ macro_rules! lane_kernel {
         #[inline]
         #[target_feature(enable = $feature)]
         fn sin_cos(x: V, k: &[[f64; WIDTH]; 16]) -> (V, V) {
+            use crate::kinematics::sincos::{COS16, SIN16};
             let magic = ld(&k[1]);
             let y = fma(x, ld(&k[0]), magic);
             let kk = sub(y, magic);
             let r = fnma(kk, ld(&k[3]), fnma(kk, ld(&k[2]), x));
             let z = mul(r, r);
-            let z2 = mul(z, z);
-            let z4 = mul(z2, z2);
-            let poly = |q: &[[f64; WIDTH]]| {
-                let lo = fma(ld(&q[4]), z, ld(&q[5]));
-                let mid = fma(ld(&q[2]), z, ld(&q[3]));
-                let hi = fma(ld(&q[0]), z, ld(&q[1]));
-                fma(z4, hi, fma(z2, mid, lo))
+            let horner = |q: &[[f64; WIDTH]]| {
+                let p = fma(ld(&q[4]), z, ld(&q[3]));
+                let p = fma(p, z, ld(&q[2]));
+                let p = fma(p, z, ld(&q[1]));
+                fma(p, z, ld(&q[0]))
             };
-            let ps = poly(&k[4..10]);
-            let pc = poly(&k[10..16]);
-            let s = fma(mul(r, z), ps, r);
-            let c = fma(z2, pc, fnma(splat(0.5), z, splat(1.0)));
-            fix_quadrant(y, s, c)
+            let sr = fma(mul(r, z), horner(&k[4..9]), r);
+            let cr = fma(z, horner(&k[9..14]), splat(1.0));
+            let (sk, ck) = (lookup16(&SIN16, y), lookup16(&COS16, y));
+            (fma(sk, cr, mul(ck, sr)), fnma(sk, sr, mul(ck, cr)))
         }
 
         /// `x·v₀ + y·v₁ + z·v₂`, left to right.
