@@ -94,6 +94,12 @@ pub fn check_box<O: Objective>(obj: &O) -> Result<()> {
                 lo[j], hi[j]
             )));
         }
+        if !(hi[j] - lo[j]).is_finite() {
+            return Err(Error::InvalidObjective(format!(
+                "bounds of variable {j} are [{}, {}]: the width overflows",
+                lo[j], hi[j]
+            )));
+        }
     }
     Ok(())
 }
@@ -659,11 +665,12 @@ impl Tiles {
 impl Tiles {
     /// The clamp (`REFLECT = false`) or reflect move of every coordinate: positions `x`,
     /// velocities `v`, personal bests `p` (all `n·d`, point-major) and the random words `r`
-    /// ([`move_words`] of them: coordinate `8g + b` takes `r[16g + b]` for `r1` and
-    /// `r[16g + 8 + b]` for `r2`); `wc = [w, c1, c2]`. On a CPU with
-    /// AVX-512 (F, DQ, VL) the same loop runs compiled for it, eight coordinates at a time;
-    /// the compiler keeps every IEEE-754 operation as written (it never fuses a multiply and
-    /// an add), so both give the same bits.
+    /// ([`move_words`] of them: coordinate `k` takes `r[k]` for `r1` and `r[n·d + k]` for
+    /// `r2`); `wc = [w, c1, c2]`. On a CPU with
+    /// AVX-512 (F, DQ, VL), or else AVX2 and FMA, the same loop runs compiled for it, eight
+    /// or four coordinates at a time;
+    /// the compiler keeps every IEEE-754 operation as written (its fused multiply-adds are
+    /// the loop's `mul_add`s, and it fuses nothing on its own), so all give the same bits.
     fn move_all<const REFLECT: bool>(
         &self,
         x: &mut [f64],
@@ -681,6 +688,28 @@ impl Tiles {
             };
             return;
         }
+        #[cfg(target_arch = "x86_64")]
+        if crate::cpu::has_avx2() {
+            // SAFETY: the CPU has the features `move_avx2` is compiled for.
+            #[allow(unsafe_code)]
+            unsafe {
+                self.move_avx2::<REFLECT>(x, v, p, r, wc)
+            };
+            return;
+        }
+        self.move_loop::<REFLECT>(x, v, p, r, wc);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn move_avx2<const REFLECT: bool>(
+        &self,
+        x: &mut [f64],
+        v: &mut [f64],
+        p: &[f64],
+        r: &[u32],
+        wc: [f64; 3],
+    ) {
         self.move_loop::<REFLECT>(x, v, p, r, wc);
     }
 
@@ -697,9 +726,8 @@ impl Tiles {
         self.move_loop::<REFLECT>(x, v, p, r, wc);
     }
 
-    /// The loop of [`Tiles::move_all`]: groups of eight coordinates, each taking sixteen
-    /// words (see [`Tiles::move_all`]), over slices of one length (no bounds checks left),
-    /// which the compiler vectorises, then the last, partial group.
+    /// The loop of [`Tiles::move_all`]: plain indexed loads over slices of one length (no
+    /// bounds checks left), which the compiler vectorises.
     #[inline(always)]
     fn move_loop<const REFLECT: bool>(
         &self,
@@ -711,49 +739,36 @@ impl Tiles {
     ) {
         let len = x.len();
         let (v, p, r) = (&mut v[..len], &p[..len], &r[..move_words(len)]);
+        let (r1, r2) = r.split_at(len);
         let (gbest, vmax) = (&self.gbest[..len], &self.vmax[..len]);
         let (slo, shi) = (&self.slo[..len], &self.shi[..len]);
-        let full = len / GROUP * GROUP;
-        let groups = x[..full]
-            .chunks_exact_mut(GROUP)
-            .zip(v[..full].chunks_exact_mut(GROUP))
-            .zip(r.chunks_exact(2 * GROUP))
-            .enumerate();
-        for (g, ((x, v), r)) in groups {
-            let at = g * GROUP..(g + 1) * GROUP;
-            let (p, gbest, vmax) = (&p[at.clone()], &gbest[at.clone()], &vmax[at.clone()]);
-            let (slo, shi) = (&slo[at.clone()], &shi[at]);
-            for b in 0..GROUP {
-                let (r1, r2) = (r[b], r[GROUP + b]);
-                let out = move_one::<REFLECT>(
-                    x[b], v[b], p[b], gbest[b], vmax[b], slo[b], shi[b], r1, r2, wc,
-                );
-                (x[b], v[b]) = out;
-            }
-        }
-        let r = &r[2 * full..];
-        for k in full..len {
-            let b = k - full;
-            let (r1, r2) = (r[b], r[GROUP + b]);
+        let wc = scaled(wc);
+        for k in 0..len {
             (x[k], v[k]) = move_one::<REFLECT>(
-                x[k], v[k], p[k], gbest[k], vmax[k], slo[k], shi[k], r1, r2, wc,
+                x[k], v[k], p[k], gbest[k], vmax[k], slo[k], shi[k], r1[k], r2[k], wc,
             );
         }
     }
 }
 
-/// Coordinates per group of the clamp and reflect moves: coordinate `8g + b` takes words
-/// `16g + b` (`r1`) and `16g + 8 + b` (`r2`) of the move's fill.
-const GROUP: usize = 8;
+/// `[w, c1·2⁻³², c2·2⁻³²]` from `[w, c1, c2]`: [`move_one`] multiplies each word by its
+/// scaled coefficient, the same number as the coefficient times `r = word·2⁻³²`, with one
+/// multiplication less.
+fn scaled([w, c1, c2]: [f64; 3]) -> [f64; 3] {
+    const SCALE: f64 = 1.0 / (1u64 << 32) as f64;
+    [w, c1 * SCALE, c2 * SCALE]
+}
 
-/// The words of a clamp or reflect move of `len` coordinates: sixteen per group of eight.
+/// The words of a clamp or reflect move of `len` coordinates: coordinate `k` takes word `k`
+/// of the move's fill for `r1` and word `len + k` for `r2`.
 fn move_words(len: usize) -> usize {
-    2 * GROUP * len.div_ceil(GROUP)
+    2 * len
 }
 
 /// The clamp (`REFLECT = false`) or reflect move of one coordinate: position `xk`,
 /// velocity `vk`, personal and global best `pk`, `gk`, velocity limit `vm`, box
-/// `[lo, hi]`, the words of `r1, r2`; returns the new position and velocity.
+/// `[lo, hi]`, the words of `r1, r2`, `[w, c1, c2]` [`scaled`]; returns the new position and
+/// velocity.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn move_one<const REFLECT: bool>(
@@ -768,8 +783,9 @@ fn move_one<const REFLECT: bool>(
     r2: u32,
     [w, c1, c2]: [f64; 3],
 ) -> (f64, f64) {
-    let (r1, r2) = (unit_u32(r1), unit_u32(r2));
-    let vn = w * vk + c1 * r1 * (pk - xk) + c2 * r2 * (gk - xk);
+    // `c1·r1` as `(c1·2⁻³²)·word`: the same number (scaling by a power of two is exact).
+    let (a1, a2) = (c1 * f64::from(r1), c2 * f64::from(r2));
+    let vn = a2.mul_add(gk - xk, a1.mul_add(pk - xk, w * vk));
     // Selects rather than `clamp` (which panics on NaN) or `max`/`min` (whose NaN handling
     // costs a compare and a blend each): a NaN velocity fails the first comparison and
     // becomes −v_max.
@@ -784,9 +800,9 @@ fn move_one<const REFLECT: bool>(
         (if below { lo } else { hi }, vn * -0.5)
     };
     let out = below | above;
-    let xn = if out { xe } else { xn };
-    // A NaN position (only from a NaN velocity) goes back into the box.
-    (if xn.is_nan() { lo } else { xn }, if out { ve } else { vn })
+    // No NaN can arise: positions start inside the finite box ([`check_box`]), the clamped
+    // velocity is finite, so is their sum.
+    (if out { xe } else { xn }, if out { ve } else { vn })
 }
 
 /// A word as `rng.random::<f64>()` turns it into a number in `[0, 1)` (the top 53 bits).
