@@ -4,8 +4,9 @@
 //! rotation between a pose and its target, and the swarm computes it once per end-effector
 //! per evaluation. The platform `libm`'s `atan2` is a call per lane, and its last bit
 //! depends on the platform (glibc alone picks a different variant on CPUs with and without
-//! FMA). This version uses only IEEE-754 `+ − × ÷`, comparisons and selects, so it gives
-//! the same bits on every platform and inlines into the fitness's lane loop. (The compiler
+//! FMA). This version uses only IEEE-754 `+ − × ÷`, fused multiply-add (one rounding, in
+//! hardware or in software), comparisons and selects, so it gives the same bits on every
+//! platform and inlines into the fitness's lane loop. (The compiler
 //! keeps its octant choice as branches, which predict well there: nearly every orientation
 //! error is in the first octant. A branch-free, vectorised lane version measured slower.)
 //!
@@ -15,14 +16,16 @@
 //! * `tan(π/8)·a < b < tan(3π/8)·a`: `u = (b − a)/(b + a)`, base π/4;
 //! * `b ≥ tan(3π/8)·a`: `u = −a/b`, base π/2;
 //!
-//! so that `|u| ≤ tan(π/8)` and `atan2(b, a) = base + atan(u)`, with `atan(u)` from Cephes'
-//! rational approximation `u + u·z·P(z)/Q(z)`, `z = u²`. Negative `x` maps the angle to
+//! so that `|u| ≤ tan(π/8)` and `atan2(b, a) = base + atan(u)`, with `atan(u)` from fdlibm's
+//! odd polynomial `u − u·(z·E(z²) + z²·O(z²))`, `z = u²` (a polynomial rather than Cephes'
+//! rational approximation: no second division, whose latency held up the swarm's fitness),
+//! by Horner's rule with fused multiply-adds. Negative `x` maps the angle to
 //! `π − angle`, taken as base `π − base` and `atan(−u)`; each base angle carries a low-order
 //! part; the sign of `y` is copied onto the result. The result is within 2 ulp of libm's
 //! (`f64::atan2`, tested); the special values follow IEEE 754 / C99 (`atan2(±0, −0) = ±π`,
 //! `atan2(±∞, ±∞) = ±π/4, ±3π/4`), and NaN in either argument gives NaN.
 
-// The constants keep the digits they are published with (Cephes).
+// The constants keep the digits they are published with (fdlibm).
 #![allow(clippy::excessive_precision)]
 
 /// tan(π/8) = √2 − 1 and tan(3π/8) = √2 + 1, the octant bounds.
@@ -38,25 +41,45 @@ const PI3O4_LO: f64 = 9.184_850_993_605_148e-17;
 const PI_HI: f64 = std::f64::consts::PI;
 const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
 
-/// Numerator and denominator of Cephes' `atan` on `|u| ≤ 0.66`.
-const P: [f64; 5] = [
-    -8.750_608_600_031_904_122_785e-1,
-    -1.615_753_718_733_365_076_637e1,
-    -7.500_855_792_314_704_667_340e1,
-    -1.228_866_684_490_136_173_410e2,
-    -6.485_021_904_942_025_371_773e1,
-];
-const Q: [f64; 5] = [
-    2.485_846_490_142_306_297_962e1,
-    1.650_270_098_316_988_542_046e2,
-    4.328_810_604_912_902_668_951e2,
-    4.853_903_996_359_136_964_868e2,
-    1.945_506_571_482_613_964_425e2,
+/// fdlibm's `atan` polynomial on `|u| < 7/16`: `atan u = u − u·(z·E(w) + w·O(w))`,
+/// `z = u²`, `w = z²`, `E` from the even-indexed coefficients, `O` from the odd ones.
+const AT: [f64; 11] = [
+    3.333_333_333_333_293_180_27e-1,
+    -1.999_999_999_987_648_324_76e-1,
+    1.428_571_427_250_346_637_11e-1,
+    -1.111_111_040_546_235_578_80e-1,
+    9.090_887_133_436_506_561_96e-2,
+    -7.691_876_205_044_829_994_95e-2,
+    6.661_073_137_387_531_206_69e-2,
+    -5.833_570_133_790_573_486_45e-2,
+    4.976_877_994_615_932_360_17e-2,
+    -3.653_157_274_421_691_552_70e-2,
+    1.628_582_011_536_578_236_23e-2,
 ];
 
 /// `atan2(y, x)`: the angle of the point `(x, y)`, in `[−π, π]`.
-#[inline(always)]
+#[inline]
 pub fn atan2(y: f64, x: f64) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    if crate::cpu::has_fma() {
+        // SAFETY: the CPU has FMA.
+        #[allow(unsafe_code)]
+        return unsafe { atan2_fma(y, x) };
+    }
+    atan2_body(y, x)
+}
+
+/// [`atan2`] compiled with hardware FMA (the same bits as the software `fma` of a CPU
+/// without it, faster).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+fn atan2_fma(y: f64, x: f64) -> f64 {
+    atan2_body(y, x)
+}
+
+/// The operations of [`atan2`], without its dispatch.
+#[inline(always)]
+fn atan2_body(y: f64, x: f64) -> f64 {
     let (a, b) = (x.abs(), y.abs());
     let low = b <= TAN_PI_8 * a;
     let high = b >= TAN_3PI_8 * a;
@@ -87,9 +110,13 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     };
     let u = if neg { -u } else { u };
     let z = u * u;
-    let p = (((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4];
-    let q = ((((z + Q[0]) * z + Q[1]) * z + Q[2]) * z + Q[3]) * z + Q[4];
-    let t = base_hi + (u + (u * z * p / q + base_lo));
+    let w = z * z;
+    let h = |acc: f64, c: f64| acc.mul_add(w, c);
+    let even = h(h(h(h(h(AT[10], AT[8]), AT[6]), AT[4]), AT[2]), AT[0]);
+    let odd = h(h(h(h(AT[9], AT[7]), AT[5]), AT[3]), AT[1]);
+    let s = w.mul_add(odd, z * even);
+    // atan u = u − u·s, the correction added to the base's low part first.
+    let t = base_hi + (u + (-u).mul_add(s, base_lo));
     let t = if x.is_nan() || y.is_nan() {
         f64::NAN
     } else {
@@ -131,14 +158,12 @@ macro_rules! lane_atan2 {
             let base_lo = base(0.0, PI_LO, PIO2_LO, PIO4_LO, PI3O4_LO);
             let u = flip_sign_by(u, x);
             let z = mul(u, u);
-            let horner = |acc: V, c: f64| add(mul(acc, z), splat(c));
-            let p = horner(horner(horner(horner(splat(P[0]), P[1]), P[2]), P[3]), P[4]);
-            let q = horner(
-                horner(horner(horner(add(z, splat(Q[0])), Q[1]), Q[2]), Q[3]),
-                Q[4],
-            );
-            let ratio = div(mul(mul(u, z), p), q);
-            let t = add(base_hi, add(u, add(ratio, base_lo)));
+            let w = mul(z, z);
+            let h = |acc: V, c: f64| fma(acc, w, splat(c));
+            let even = h(h(h(h(h(splat(AT[10]), AT[8]), AT[6]), AT[4]), AT[2]), AT[0]);
+            let odd = h(h(h(h(splat(AT[9]), AT[7]), AT[5]), AT[3]), AT[1]);
+            let s = fma(w, odd, mul(z, even));
+            let t = add(base_hi, add(u, fnma(u, s, base_lo)));
             let t = select(unordered(x, y), splat(f64::NAN), t);
             copysign(t, y)
         }
