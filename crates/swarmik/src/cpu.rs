@@ -81,3 +81,27 @@ pub(crate) fn has_avx512vl() -> bool {
         false
     }
 }
+
+/// `$vis fn $name(args) -> ret` calling `$body(args)` compiled with hardware FMA where the
+/// CPU has it (x86-64 with FMA), else as built: for scalar functions whose `f64::mul_add`s
+/// would otherwise be calls to the platform's `fma` on a baseline build. Both give the same
+/// bits (a fused multiply-add has one rounding, in hardware or in software).
+macro_rules! with_fma {
+    ($(#[$meta:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty = $body:ident) => {
+        $(#[$meta])*
+        #[inline]
+        $vis fn $name($($arg: $ty),*) -> $ret {
+            #[cfg(target_arch = "x86_64")]
+            if crate::cpu::has_fma() {
+                #[target_feature(enable = "fma")]
+                fn fused($($arg: $ty),*) -> $ret {
+                    $body($($arg),*)
+                }
+                // SAFETY: the CPU has FMA.
+                #[allow(unsafe_code)]
+                return unsafe { fused($($arg),*) };
+            }
+            $body($($arg),*)
+        }
+    };
+}

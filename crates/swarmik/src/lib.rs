@@ -15,6 +15,7 @@
 //! ```
 
 pub mod bench_ik;
+#[macro_use]
 mod cpu;
 pub mod error;
 pub mod goal;

@@ -10,6 +10,7 @@
 use crate::error::{Error, Result};
 use crate::goal::{Goal, GoalMode};
 use crate::kinematics::atan2::atan2;
+use crate::kinematics::pose_error::{dot, norm};
 use crate::kinematics::{
     pose_errors, rotation_error_vector, BatchFk, ChunkPoses, FkWorkspace, Frame, Lanes, LengthUnit,
     PoseLanes, Robot, LANES,
@@ -194,7 +195,7 @@ impl<'a> PoseObjective<'a> {
                 pose.p[1] - t.pose.p[1],
                 pose.p[2] - t.pose.p[2],
             ];
-            f += (dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]).sqrt();
+            f += norm(&dp);
             if *on != 0.0 {
                 f += self.lambda * crate::kinematics::orientation_error(pose, &t.pose);
             }
@@ -252,7 +253,7 @@ impl<'a> PoseObjective<'a> {
                     pose.p[1][l] - t.p[1],
                     pose.p[2][l] - t.p[2],
                 ];
-                f[l] += (dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]).sqrt();
+                f[l] += norm(&dp);
             }
             if *on != 0.0 {
                 let (sin, cos) = rotation_sin_cos(pose, t);
@@ -309,13 +310,11 @@ fn rotation_sin_cos(pose: &PoseLanes, target: &Frame) -> (Lanes, Lanes) {
         // M_ij = t_i · r_j  (M = R*ᵀ R), r_j = column j of the lane's rotation.
         let m = |i: usize, j: usize| {
             let r = &pose.r[j];
-            t[i][0] * r[0][l] + t[i][1] * r[1][l] + t[i][2] * r[2][l]
+            dot(&t[i], &[r[0][l], r[1][l], r[2][l]])
         };
         let tr = m(0, 0) + m(1, 1) + m(2, 2);
-        let vx = m(2, 1) - m(1, 2);
-        let vy = m(0, 2) - m(2, 0);
-        let vz = m(1, 0) - m(0, 1);
-        sin[l] = 0.5 * (vx * vx + vy * vy + vz * vz).sqrt();
+        let v = [m(2, 1) - m(1, 2), m(0, 2) - m(2, 0), m(1, 0) - m(0, 1)];
+        sin[l] = 0.5 * norm(&v);
         cos[l] = 0.5 * (tr - 1.0);
     }
     (sin, cos)

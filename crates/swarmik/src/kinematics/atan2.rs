@@ -57,29 +57,15 @@ const AT: [f64; 11] = [
     1.628_582_011_536_578_236_23e-2,
 ];
 
-/// `atan2(y, x)`: the angle of the point `(x, y)`, in `[−π, π]`.
-#[inline]
-pub fn atan2(y: f64, x: f64) -> f64 {
-    #[cfg(target_arch = "x86_64")]
-    if crate::cpu::has_fma() {
-        // SAFETY: the CPU has FMA.
-        #[allow(unsafe_code)]
-        return unsafe { atan2_fma(y, x) };
-    }
-    atan2_body(y, x)
+with_fma! {
+    /// `atan2(y, x)`: the angle of the point `(x, y)`, in `[−π, π]`.
+    pub fn atan2(y: f64, x: f64) -> f64 = atan2_body
 }
 
-/// [`atan2`] compiled with hardware FMA (the same bits as the software `fma` of a CPU
-/// without it, faster).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "fma")]
-fn atan2_fma(y: f64, x: f64) -> f64 {
-    atan2_body(y, x)
-}
-
-/// The operations of [`atan2`], without its dispatch.
+/// The operations of [`atan2`], without its dispatch (for callers already compiled with
+/// hardware FMA).
 #[inline(always)]
-fn atan2_body(y: f64, x: f64) -> f64 {
+pub(crate) fn atan2_body(y: f64, x: f64) -> f64 {
     let (a, b) = (x.abs(), y.abs());
     let low = b <= TAN_PI_8 * a;
     let high = b >= TAN_3PI_8 * a;

@@ -9,33 +9,50 @@
 
 use super::frame::Frame;
 
-/// Position and orientation error of one pose against a target.
-#[inline]
-pub fn pose_errors(pose: &Frame, target: &Frame) -> (f64, f64) {
+with_fma! {
+    /// Position and orientation error of one pose against a target.
+    pub fn pose_errors(pose: &Frame, target: &Frame) -> (f64, f64) = pose_errors_body
+}
+
+#[inline(always)]
+fn pose_errors_body(pose: &Frame, target: &Frame) -> (f64, f64) {
     let dp = [
         pose.p[0] - target.p[0],
         pose.p[1] - target.p[1],
         pose.p[2] - target.p[2],
     ];
-    let ep = (dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]).sqrt();
-    (ep, orientation_error(pose, target))
+    (norm(&dp), orientation_error_body(pose, target))
 }
 
-/// Orientation error in radians, in `[0, π]`.
-#[inline]
-pub fn orientation_error(pose: &Frame, target: &Frame) -> f64 {
+/// `‖v‖₂` as the fitness computes it: `√(v₂·v₂ + (v₁·v₁ + v₀·v₀))`, each product fused
+/// into the sum after it.
+#[inline(always)]
+pub(crate) fn norm(v: &[f64; 3]) -> f64 {
+    dot(v, v).sqrt()
+}
+
+/// `a · b` as the fitness computes it: `a₂b₂ + (a₁b₁ + a₀b₀)`, by two fused multiply-adds.
+#[inline(always)]
+pub(crate) fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[2].mul_add(b[2], a[1].mul_add(b[1], a[0] * b[0]))
+}
+
+with_fma! {
+    /// Orientation error in radians, in `[0, π]`.
+    pub fn orientation_error(pose: &Frame, target: &Frame) -> f64 = orientation_error_body
+}
+
+#[inline(always)]
+fn orientation_error_body(pose: &Frame, target: &Frame) -> f64 {
     let t = [target.x, target.y, target.z];
     let r = [pose.x, pose.y, pose.z];
-    let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     // M_ij = t_i · r_j  (M = R*ᵀ R)
     let m = |i: usize, j: usize| dot(&t[i], &r[j]);
     let tr = m(0, 0) + m(1, 1) + m(2, 2);
-    let vx = m(2, 1) - m(1, 2);
-    let vy = m(0, 2) - m(2, 0);
-    let vz = m(1, 0) - m(0, 1);
-    let sin = 0.5 * (vx * vx + vy * vy + vz * vz).sqrt();
+    let v = [m(2, 1) - m(1, 2), m(0, 2) - m(2, 0), m(1, 0) - m(0, 1)];
+    let sin = 0.5 * norm(&v);
     let cos = 0.5 * (tr - 1.0);
-    super::atan2::atan2(sin, cos)
+    super::atan2::atan2_body(sin, cos)
 }
 
 /// The rotation vector `ω` (axis × angle, base frame) that turns `pose`'s orientation into

@@ -97,24 +97,9 @@ fn horner(q: &[f64; 5], z: f64) -> f64 {
     p.mul_add(z, q[0])
 }
 
-/// Returns `(sin x, cos x)`.
-#[inline]
-pub fn sin_cos(x: f64) -> (f64, f64) {
-    #[cfg(target_arch = "x86_64")]
-    if crate::cpu::has_fma() {
-        // SAFETY: the CPU has FMA.
-        #[allow(unsafe_code)]
-        return unsafe { sin_cos_fma(x) };
-    }
-    sin_cos_body(x)
-}
-
-/// [`sin_cos`] compiled with hardware FMA (the same bits as the software `fma` of a CPU
-/// without it, faster).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "fma")]
-fn sin_cos_fma(x: f64) -> (f64, f64) {
-    sin_cos_body(x)
+with_fma! {
+    /// Returns `(sin x, cos x)`.
+    pub fn sin_cos(x: f64) -> (f64, f64) = sin_cos_body
 }
 
 /// The operations of [`sin_cos`], without its dispatch (for callers already compiled with

@@ -4,7 +4,7 @@
 //!
 //! Both are one body (`lane_fitness!`) over the operations of `crate::simd`, and perform the
 //! IEEE-754 operations of the portable `PoseObjective::chunk_fitness_lanes` and
-//! `rotation_sin_cos` in the same order (no fused multiply-add), so they give the same bits;
+//! `rotation_sin_cos` in the same order (the same fused multiply-adds), so they give the same bits;
 //! the unit test `batch_fitness_equals_frame_fitness` checks that. (The compiler leaves the
 //! portable lane loops mostly scalar, because `atan2`'s octant choice stays as branches.)
 
@@ -19,20 +19,23 @@ macro_rules! lane_fitness {
         fn rotation_sin_cos(pose: &Src<'_>, target: &Frame) -> (V, V) {
             let t = [target.x, target.y, target.z];
             // M_ij = t_i · r_j, left to right.
+            // M_ij = t_i · r_j, as `pose_error::dot`.
             let m = |i: usize, j: usize| {
-                add(
-                    add(
+                fma(
+                    splat(t[i][2]),
+                    pose.r(j, 2),
+                    fma(
+                        splat(t[i][1]),
+                        pose.r(j, 1),
                         mul(splat(t[i][0]), pose.r(j, 0)),
-                        mul(splat(t[i][1]), pose.r(j, 1)),
                     ),
-                    mul(splat(t[i][2]), pose.r(j, 2)),
                 )
             };
             let tr = add(add(m(0, 0), m(1, 1)), m(2, 2));
             let vx = sub(m(2, 1), m(1, 2));
             let vy = sub(m(0, 2), m(2, 0));
             let vz = sub(m(1, 0), m(0, 1));
-            let norm2 = add(add(mul(vx, vx), mul(vy, vy)), mul(vz, vz));
+            let norm2 = fma(vz, vz, fma(vy, vy, mul(vx, vx)));
             let sin = mul(splat(0.5), sqrt(norm2));
             let cos = mul(splat(0.5), sub(tr, splat(1.0)));
             (sin, cos)
@@ -48,7 +51,7 @@ macro_rules! lane_fitness {
                 let src = pose(k);
                 let t = &t.pose;
                 let dp: [V; 3] = std::array::from_fn(|i| sub(src.p(i), splat(t.p[i])));
-                let d2 = add(add(mul(dp[0], dp[0]), mul(dp[1], dp[1])), mul(dp[2], dp[2]));
+                let d2 = fma(dp[2], dp[2], fma(dp[1], dp[1], mul(dp[0], dp[0])));
                 f = add(f, sqrt(d2));
                 if *on != 0.0 {
                     let (sin, cos) = rotation_sin_cos(&src, t);
