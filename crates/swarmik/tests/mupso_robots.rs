@@ -103,20 +103,21 @@ fn articulated3_reaches_the_tolerances_in_27_of_30_seeds() {
 
 #[test]
 fn articulated6_big_falls_short_of_27_of_30() {
-    // Measured: 23/30 (the seven failures end in another basin, fitness ~79-80); over 180
-    // seeds it averages 24.0 of 30 (docs/swarm.md).
+    // Measured: 27/30 on these seeds (the failures end in other basins, fitness ~79, 83 and
+    // 174), but 24.5 of 30 on average over 180 seeds: it falls short of 27 on most seed sets
+    // (docs/swarm.md), so the floor is what it reaches on all of them.
     assert_successes("articulated6_big", 21);
 }
 
 #[test]
 fn articulated6_small_falls_short_of_27_of_30() {
-    // Measured: 24/30; 27/30 takes a swarm of 100 (docs/swarm.md).
+    // Measured: 23/30; 27/30 takes a swarm of 200 (docs/swarm.md).
     assert_successes("articulated6_small", 19);
 }
 
 #[test]
 fn stanford6_gets_close_but_never_meets_the_tolerances() {
-    // Measured: 0/30, median final fitness 2.03 (mm + 100 mm/rad · rad).
+    // Measured: 0/30, median final fitness 1.95 (mm + 100 mm/rad · rad).
     let r = runs("stanford6");
     let m = median_fitness(&r);
     eprintln!("{}", summary("stanford6", &r));
@@ -125,7 +126,7 @@ fn stanford6_gets_close_but_never_meets_the_tolerances() {
 
 #[test]
 fn dual_arm17_gets_close_but_never_meets_the_tolerances() {
-    // Measured: 0/30, median final fitness 24.1 (two end-effectors).
+    // Measured: 0/30, median final fitness 32.8 (two end-effectors; 25-28 over 480 seeds).
     let r = runs("dual_arm17");
     let m = median_fitness(&r);
     eprintln!("{}", summary("dual_arm17", &r));

@@ -447,6 +447,17 @@ fn bad_objectives_are_errors_not_panics() {
     assert!(s
         .run(&Sphere::new(0, 1.0), 0, &mut NoObserver, &mut NoPolish)
         .is_err());
+    // Finite bounds whose width overflows to infinity.
+    let mut obj = Sphere::new(2, 1.0);
+    obj.lo[1] = -f64::MAX;
+    obj.hi[1] = f64::MAX;
+    match s.run(&obj, 0, &mut NoObserver, &mut NoPolish) {
+        Err(Error::InvalidObjective(m)) => assert!(m.contains("overflows"), "{m}"),
+        other => panic!(
+            "expected an invalid-objective error, got {:?}",
+            other.map(|o| o.best)
+        ),
+    }
     // A fixed coordinate (lower == upper) is fine.
     let mut obj = Sphere::new(2, 1.0);
     obj.lo[0] = 0.5;
