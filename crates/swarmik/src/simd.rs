@@ -3,7 +3,7 @@
 //! and DQ, eight per `__m512d`). A kernel body written once in terms of these names (a
 //! `macro_rules!` body, see `kinematics/atan2.rs`, `kinematics/fk.rs`, `objective.rs`)
 //! compiles for either width, and both perform the same IEEE-754 operations as the portable
-//! code (no fused multiply-add).
+//! code (`fma`, `fnma` where it calls `f64::mul_add`, and nowhere else).
 //!
 //! Each wrapper is a safe `#[target_feature]` function: callable without `unsafe` from code
 //! compiled for the same features, which is where the kernels call them. The only `unsafe`

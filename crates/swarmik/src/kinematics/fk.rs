@@ -738,9 +738,10 @@ impl BatchFk {
     }
 
     /// Checks the robot, then evaluates the chunks with the widest vector instructions this
-    /// CPU has. Both paths perform the same IEEE-754 operations in the same order (Rust never
-    /// fuses a multiply and an add on its own, and FMA is not enabled), so they give the
-    /// same bits; only the register width and the instruction encoding differ.
+    /// CPU has. All paths perform the same IEEE-754 operations in the same order (fused
+    /// multiply-adds exactly where the portable code calls `mul_add`; Rust fuses nothing on
+    /// its own), so they give the same bits; only the register width and the instruction
+    /// encoding differ.
     fn run<V: ChunkVisitor>(&mut self, robot: &Robot, qs: &[f64], visit: &mut V) {
         self.check_robot(robot);
         if self.avx512() {
