@@ -619,8 +619,15 @@ impl<'a, O: Objective> Run<'a, O> {
     }
 }
 
+/// Particles per tile: the clamp and reflect moves run over groups of this many particles.
+const TILE_PARTICLES: usize = 8;
+
 /// The per-dimension values of the clamp and reflect moves, each repeated once per particle
-/// (`n·d`, point-major like the positions). Only the global best changes during a run.
+/// of a group of [`TILE_PARTICLES`] (point-major like the positions), so that a group's
+/// move is one loop over its coordinates. One group's worth, not the swarm's: the move then
+/// streams only positions, velocities, personal bests and random words through the cache
+/// (with tiles for the whole swarm, 2.8 % slower per `dual_arm17` evaluation). Only the
+/// global best changes during a run.
 struct Tiles {
     gbest: Vec<f64>,
     vmax: Vec<f64>,
@@ -630,6 +637,7 @@ struct Tiles {
 
 impl Tiles {
     fn new(n: usize, vmax: &[f64], slo: &[f64], shi: &[f64]) -> Self {
+        let n = n.min(TILE_PARTICLES);
         let tile = |v: &[f64]| v.repeat(n);
         Self {
             gbest: vec![0.0; n * vmax.len()],
@@ -726,8 +734,8 @@ impl Tiles {
         self.move_loop::<REFLECT>(x, v, p, r, wc);
     }
 
-    /// The loop of [`Tiles::move_all`]: plain indexed loads over slices of one length (no
-    /// bounds checks left), which the compiler vectorises.
+    /// The loop of [`Tiles::move_all`]: the groups of [`TILE_PARTICLES`] particles (the
+    /// last one possibly shorter) one after another.
     #[inline(always)]
     fn move_loop<const REFLECT: bool>(
         &self,
@@ -740,9 +748,34 @@ impl Tiles {
         let len = x.len();
         let (v, p, r) = (&mut v[..len], &p[..len], &r[..move_words(len)]);
         let (r1, r2) = r.split_at(len);
+        let wc = scaled(wc);
+        let group = self.gbest.len().max(1);
+        let mut start = 0;
+        while start < len {
+            let end = (start + group).min(len);
+            let words = (&r1[start..end], &r2[start..end]);
+            let (x, v, p) = (&mut x[start..end], &mut v[start..end], &p[start..end]);
+            self.move_group::<REFLECT>(x, v, p, words, wc);
+            start = end;
+        }
+    }
+
+    /// The move of one group (at most one tile of coordinates, starting at a particle):
+    /// plain indexed loads over slices of one length (no bounds checks left), which the
+    /// compiler vectorises.
+    #[inline(always)]
+    fn move_group<const REFLECT: bool>(
+        &self,
+        x: &mut [f64],
+        v: &mut [f64],
+        p: &[f64],
+        (r1, r2): (&[u32], &[u32]),
+        wc: [f64; 3],
+    ) {
+        let len = x.len();
+        let (v, p, r1, r2) = (&mut v[..len], &p[..len], &r1[..len], &r2[..len]);
         let (gbest, vmax) = (&self.gbest[..len], &self.vmax[..len]);
         let (slo, shi) = (&self.slo[..len], &self.shi[..len]);
-        let wc = scaled(wc);
         for k in 0..len {
             (x[k], v[k]) = move_one::<REFLECT>(
                 x[k], v[k], p[k], gbest[k], vmax[k], slo[k], shi[k], r1[k], r2[k], wc,
@@ -938,6 +971,30 @@ mod tests {
                     tiles.move_all::<false>(&mut xb, &mut vb, &p, &r, wc);
                 }
                 let bits = |a: &[f64]| a.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                // Coordinate by coordinate from the per-dimension values: the tiles and
+                // groups index them right.
+                let (mut xr, mut vr) = (x.clone(), v.clone());
+                let (r1, r2) = r.split_at(len);
+                for k in 0..len {
+                    let j = k % d;
+                    let args = (x[k], v[k], p[k], gbest[j], vmax[j], lo[j], hi[j]);
+                    let (xk, vk, pk, gk, vm, l, h) = args;
+                    (xr[k], vr[k]) = if reflect {
+                        move_one::<true>(xk, vk, pk, gk, vm, l, h, r1[k], r2[k], scaled(wc))
+                    } else {
+                        move_one::<false>(xk, vk, pk, gk, vm, l, h, r1[k], r2[k], scaled(wc))
+                    };
+                }
+                assert_eq!(
+                    bits(&xa),
+                    bits(&xr),
+                    "reference, len {len}, reflect {reflect}"
+                );
+                assert_eq!(
+                    bits(&va),
+                    bits(&vr),
+                    "reference, len {len}, reflect {reflect}"
+                );
                 assert_eq!(
                     bits(&xa),
                     bits(&xb),
