@@ -14,6 +14,7 @@
 //! assert_eq!(poses.len(), 1);
 //! ```
 
+mod aligned;
 pub mod bench_ik;
 #[macro_use]
 mod cpu;

@@ -161,6 +161,7 @@ type L = Lanes;
 /// A pose for [`LANES`] joint vectors at once (structure of arrays): what [`BatchFk`]
 /// computes, and what a batch objective reads without unpacking it into [`Frame`]s.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(align(64))]
 pub struct PoseLanes {
     /// `r[c][i]`: row `i` of rotation column `c` (columns: the frame's x, y and z axes), one
     /// value per lane.
@@ -445,6 +446,7 @@ struct Step {
 
 /// `cos θ`, `sin θ` and `d` of one segment for every lane of the current chunk.
 #[derive(Debug, Clone, Copy)]
+#[repr(align(32))]
 struct JointLanes {
     c: L,
     s: L,
@@ -497,7 +499,7 @@ pub struct BatchFk {
     qt: Vec<L>,
     /// The sine/cosine constants for the AVX2 kernel.
     #[cfg(target_arch = "x86_64")]
-    sin_cos_k: Box<[L; 16]>,
+    sin_cos_k: Box<kernel::SinCosK<LANES>>,
     /// Per end-effector: its segment and, unless the identity, its tool.
     ees: Vec<(usize, Option<Frame>)>,
     /// Per end-effector: its poses for the current chunk.

@@ -18,6 +18,7 @@ use super::objective::Objective;
 use super::observer::{IterationState, NoObserver, Observer};
 use super::polish::{NoPolish, Polish};
 use super::words::RunRng;
+use crate::aligned::Aligned;
 use crate::error::{Error, Result};
 
 /// Why a run stopped.
@@ -253,9 +254,9 @@ struct Run<'a, O: Objective> {
     vmax: Vec<f64>,
     diagonal: f64,
     /// Point-major `n × d` positions, velocities and personal bests.
-    x: Vec<f64>,
-    v: Vec<f64>,
-    pbest: Vec<f64>,
+    x: Aligned<f64>,
+    v: Aligned<f64>,
+    pbest: Aligned<f64>,
     pbest_f: Vec<f64>,
     f: Vec<f64>,
     gbest: Vec<f64>,
@@ -313,9 +314,9 @@ impl<'a, O: Objective> Run<'a, O> {
             range,
             vmax,
             diagonal,
-            x: vec![0.0; n * d],
-            v: vec![0.0; n * d],
-            pbest: vec![0.0; n * d],
+            x: Aligned::new(n * d, 0.0),
+            v: Aligned::new(n * d, 0.0),
+            pbest: Aligned::new(n * d, 0.0),
             pbest_f: vec![f64::INFINITY; n],
             f: vec![f64::INFINITY; n],
             gbest: vec![0.0; d],
@@ -629,18 +630,18 @@ const TILE_PARTICLES: usize = 8;
 /// (with tiles for the whole swarm, 2.8 % slower per `dual_arm17` evaluation). Only the
 /// global best changes during a run.
 struct Tiles {
-    gbest: Vec<f64>,
-    vmax: Vec<f64>,
-    slo: Vec<f64>,
-    shi: Vec<f64>,
+    gbest: Aligned<f64>,
+    vmax: Aligned<f64>,
+    slo: Aligned<f64>,
+    shi: Aligned<f64>,
 }
 
 impl Tiles {
     fn new(n: usize, vmax: &[f64], slo: &[f64], shi: &[f64]) -> Self {
         let n = n.min(TILE_PARTICLES);
-        let tile = |v: &[f64]| v.repeat(n);
+        let tile = |v: &[f64]| Aligned::repeat(v, n);
         Self {
-            gbest: vec![0.0; n * vmax.len()],
+            gbest: Aligned::new(n * vmax.len(), 0.0),
             vmax: tile(vmax),
             slo: tile(slo),
             shi: tile(shi),

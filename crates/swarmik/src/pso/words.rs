@@ -38,7 +38,7 @@ pub(crate) struct RunRng {
     /// the generator itself is at.
     pending: Option<u128>,
     /// The words of the last fill, in lane order, whole units.
-    buf: Vec<u32>,
+    buf: crate::aligned::Aligned<u32>,
     /// One unit in stream order (the portable fill's scratch space).
     unit: Vec<u32>,
     /// The generator's key, as eight little-endian words.
@@ -68,7 +68,7 @@ impl RunRng {
         Self {
             rng,
             pending: None,
-            buf: vec![0; len],
+            buf: crate::aligned::Aligned::new(len, 0),
             unit: vec![0; UNIT_WORDS],
             #[cfg(target_arch = "x86_64")]
             key,

@@ -70,7 +70,7 @@ fn joint_values(
 }
 
 /// The sine/cosine constants of the kernel.
-pub(super) fn constants() -> [[f64; LANES]; 16] {
+pub(super) fn constants() -> super::kernel::SinCosK<LANES> {
     sin_cos_constants()
 }
 
@@ -125,7 +125,7 @@ pub(super) fn chunk(fk: &mut BatchFk, chunk: &[f64], m: usize) {
         &fk.prismatic,
         &fk.qt,
         &mut fk.joints,
-        &fk.sin_cos_k,
+        &fk.sin_cos_k.0,
     );
     chain(&fk.steps, &fk.joints, &fk.base, &mut fk.frames);
     fk.apply_tools();

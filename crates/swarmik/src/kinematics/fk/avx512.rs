@@ -13,6 +13,7 @@ pub(super) const WIDE: usize = 2 * LANES;
 
 /// `cos θ`, `sin θ` and `d` of one segment for the eight lanes of a wide chunk.
 #[derive(Debug, Clone, Copy)]
+#[repr(align(64))]
 pub(super) struct Joint {
     c: [f64; WIDTH],
     s: [f64; WIDTH],
@@ -25,7 +26,7 @@ pub(super) struct Wide {
     /// Per segment: its joint lanes (constants for the fixed parts).
     joints: Vec<Joint>,
     /// The sine/cosine constants of the kernel.
-    sin_cos_k: [[f64; WIDTH]; 16],
+    sin_cos_k: super::kernel::SinCosK<WIDTH>,
     /// Lanes 4–7 of the kept frames (lanes 0–3 are in `BatchFk::frames`).
     pub(super) frames_hi: Vec<PoseLanes>,
     /// Lanes 4–7 of the tooled end-effector poses.
@@ -131,7 +132,7 @@ fn joint_values_gathered(
 /// them, lanes 4–7 in `wide`.
 #[target_feature(enable = "avx512f,avx512dq")]
 pub(super) fn chunk(fk: &mut BatchFk, wide: &mut Wide, chunk: &[f64], m: usize) {
-    joint_values_gathered(fk, chunk, m, &mut wide.joints, &wide.sin_cos_k);
+    joint_values_gathered(fk, chunk, m, &mut wide.joints, &wide.sin_cos_k.0);
     let mut frames = Frames {
         lo: &mut fk.frames,
         hi: &mut wide.frames_hi,

@@ -13,7 +13,7 @@
 /// The sine/cosine constants of `sincos`, each in all `N` lanes (the last two unused): read
 /// from memory as full register operands (the compiler would otherwise broadcast each from
 /// 8 bytes inside the loop).
-pub(super) fn sin_cos_constants<const N: usize>() -> [[f64; N]; 16] {
+pub(super) fn sin_cos_constants<const N: usize>() -> SinCosK<N> {
     use crate::kinematics::sincos::{C, FRAC_8_PI, PIO8_HI, PIO8_LO, ROUND_MAGIC, S};
     let v = [
         FRAC_8_PI,
@@ -33,8 +33,13 @@ pub(super) fn sin_cos_constants<const N: usize>() -> [[f64; N]; 16] {
         0.0,
         0.0,
     ];
-    v.map(|v| [v; N])
+    SinCosK(v.map(|v| [v; N]))
 }
+
+/// The sine/cosine constants, on a cache-line boundary (each is one full-register load).
+#[derive(Debug, Clone)]
+#[repr(align(64))]
+pub(super) struct SinCosK<const N: usize>(pub(super) [[f64; N]; 16]);
 
 /// `fk::apply` on rows of vectors (a macro, so that it is always inlined: a
 /// `#[target_feature]` function cannot be `#[inline(always)]`, and a call would move the
