@@ -44,17 +44,6 @@ impl<T: Clone> Aligned<T> {
     }
 }
 
-impl<T: Clone> Clone for Aligned<T> {
-    /// A copy in a buffer of its own, aligned in turn (a copy of the `Vec` could put the
-    /// first aligned element at another offset).
-    fn clone(&self) -> Self {
-        // `buf` is never empty: it has room for the offset.
-        let mut c = Self::new(self.len, self.buf[0].clone());
-        c.clone_from_slice(self);
-        c
-    }
-}
-
 impl<T> Deref for Aligned<T> {
     type Target = [T];
     fn deref(&self) -> &[T] {
@@ -86,9 +75,5 @@ mod tests {
         let t = Aligned::repeat(&[1.0, 2.0, 3.0], 4);
         assert_eq!(&t[..], &[1.0, 2.0, 3.0].repeat(4)[..]);
         assert_eq!(t.as_ptr() as usize % ALIGN, 0);
-        let mut c = t.clone();
-        c[0] = 9.0;
-        assert_eq!((c[0], t[0]), (9.0, 1.0));
-        assert_eq!(c.as_ptr() as usize % ALIGN, 0, "a clone is aligned too");
     }
 }
