@@ -68,25 +68,16 @@ pub(crate) const SIN16: [f64; 16] = [
     -FRAC_1_SQRT_2,
     -0.382_683_432_365_089_8,
 ];
-/// `cos(kπ/8)`, `k = 0 … 15`, correctly rounded.
-pub(crate) const COS16: [f64; 16] = [
-    1.0,
-    0.923_879_532_511_286_7,
-    FRAC_1_SQRT_2,
-    0.382_683_432_365_089_8,
-    0.0,
-    -0.382_683_432_365_089_8,
-    -FRAC_1_SQRT_2,
-    -0.923_879_532_511_286_7,
-    -1.0,
-    -0.923_879_532_511_286_7,
-    -FRAC_1_SQRT_2,
-    -0.382_683_432_365_089_8,
-    0.0,
-    0.382_683_432_365_089_8,
-    FRAC_1_SQRT_2,
-    0.923_879_532_511_286_7,
-];
+/// `cos(kπ/8)`, `k = 0 … 15`, correctly rounded: `sin((k + 4)π/8)`.
+pub(crate) const COS16: [f64; 16] = {
+    let mut c = [0.0; 16];
+    let mut k = 0;
+    while k < 16 {
+        c[k] = SIN16[(k + 4) % 16];
+        k += 1;
+    }
+    c
+};
 
 /// `P(z) = q₀ + z·(q₁ + z·(q₂ + z·(q₃ + z·q₄)))` by Horner's rule with fused multiply-adds.
 #[inline(always)]

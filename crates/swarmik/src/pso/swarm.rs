@@ -620,6 +620,25 @@ impl<'a, O: Objective> Run<'a, O> {
     }
 }
 
+/// `Tiles::$name`: [`Tiles::move_loop`] compiled for the CPU features `$features` (only
+/// callable where the CPU has them).
+macro_rules! move_compiled_for {
+    ($name:ident, $features:literal) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        fn $name<const REFLECT: bool>(
+            &self,
+            x: &mut [f64],
+            v: &mut [f64],
+            p: &[f64],
+            r: &[u32],
+            wc: [f64; 3],
+        ) {
+            self.move_loop::<REFLECT>(x, v, p, r, wc);
+        }
+    };
+}
+
 /// Particles per tile: the clamp and reflect moves run over groups of this many particles.
 const TILE_PARTICLES: usize = 8;
 
@@ -709,31 +728,8 @@ impl Tiles {
         self.move_loop::<REFLECT>(x, v, p, r, wc);
     }
 
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn move_avx2<const REFLECT: bool>(
-        &self,
-        x: &mut [f64],
-        v: &mut [f64],
-        p: &[f64],
-        r: &[u32],
-        wc: [f64; 3],
-    ) {
-        self.move_loop::<REFLECT>(x, v, p, r, wc);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
-    fn move_avx512<const REFLECT: bool>(
-        &self,
-        x: &mut [f64],
-        v: &mut [f64],
-        p: &[f64],
-        r: &[u32],
-        wc: [f64; 3],
-    ) {
-        self.move_loop::<REFLECT>(x, v, p, r, wc);
-    }
+    move_compiled_for!(move_avx2, "avx2,fma");
+    move_compiled_for!(move_avx512, "avx512f,avx512dq,avx512vl");
 
     /// The loop of [`Tiles::move_all`]: the groups of [`TILE_PARTICLES`] particles (the
     /// last one possibly shorter) one after another.
