@@ -4,10 +4,7 @@ use crate::args::{load_robot_with, parse_joints, RobotArgs};
 use crate::targets::goal_from_json;
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
 use serde_json::{json, Value};
-use std::io::{BufRead, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use swarmik::goal::Goal;
@@ -35,6 +32,9 @@ pub struct SolveArgs {
     /// Print JSON (always on with --targets).
     #[arg(long)]
     json: bool,
+    /// Worker threads for --targets (default: all cores); the results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 /// Solver options shared by `solve` and `track`.
@@ -172,7 +172,16 @@ pub fn run(a: SolveArgs) -> Result<ExitCode> {
     let cfg = a.solver.config(&robot)?;
     let solver = Solver::new(cfg)?;
     if let Some(path) = &a.targets {
-        return solve_many(&robot, &solver, path, a.solver.seed);
+        if let Some(n) = a.threads {
+            if n == 0 {
+                bail!("--threads must be at least 1");
+            }
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build_global()
+                .context("cannot start the worker threads")?;
+        }
+        return crate::batch::solve_file(&robot, &solver, path, a.solver.seed);
     }
     let goal: Goal = if let Some(j) = &a.target_joints {
         let q = parse_joints(&robot, j, a.degrees, false).context("--target-joints")?;
@@ -252,69 +261,4 @@ fn print_human(robot: &swarmik::Robot, r: &SolveReport) {
             );
         }
     }
-}
-
-fn solve_many(
-    robot: &swarmik::Robot,
-    solver: &Solver,
-    path: &PathBuf,
-    seed: u64,
-) -> Result<ExitCode> {
-    let file =
-        std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut lines = Vec::new();
-    for (i, l) in std::io::BufReader::new(file).lines().enumerate() {
-        let l = l.with_context(|| format!("{}: cannot read line {}", path.display(), i + 1))?;
-        if !l.trim().is_empty() {
-            lines.push((i + 1, l));
-        }
-    }
-    let bar = ProgressBar::new(lines.len() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} solving [{bar:30}] {pos}/{len} targets, ETA {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    let results: Vec<(usize, std::result::Result<SolveReport, String>)> = lines
-        .par_iter()
-        .map(|(n, l)| {
-            let r = (|| -> Result<SolveReport> {
-                let v: Value = serde_json::from_str(l).context("malformed JSON")?;
-                let goal = goal_from_json(robot, &v)?;
-                // A per-target seed derived from the master seed and the line number, so results
-                // do not depend on scheduling.
-                Ok(solver.solve(robot, &goal, swarmik::seed::derive(seed, *n as u64))?)
-            })();
-            bar.inc(1);
-            (*n, r.map_err(|e| format!("{e:#}")))
-        })
-        .collect();
-    bar.finish_and_clear();
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
-    let (mut all_ok, mut errors) = (true, 0usize);
-    for (n, r) in &results {
-        match r {
-            Ok(r) => {
-                all_ok &= r.success;
-                let mut v = report_json(robot, r);
-                if let Value::Object(m) = &mut v {
-                    m.insert("line".into(), json!(n));
-                }
-                writeln!(out, "{}", serde_json::to_string(&v)?)?;
-            }
-            Err(e) => {
-                errors += 1;
-                eprintln!("error: {}: line {n}: {e}", path.display());
-                writeln!(out, "{}", json!({"line": n, "error": e}))?;
-            }
-        }
-    }
-    out.flush()?;
-    Ok(if errors > 0 {
-        ExitCode::from(1)
-    } else if all_ok {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(2)
-    })
 }

@@ -2,6 +2,7 @@
 //! library function, and prints the result.
 
 mod args;
+mod batch;
 mod cmd_bench;
 mod cmd_experiment;
 mod cmd_fk;

@@ -17,6 +17,13 @@ pub fn derive(master: u64, id: u64) -> u64 {
     mix(mix(master) ^ id.wrapping_mul(0xD6E8_FEB8_6659_FD93))
 }
 
+/// The seed of item `index` (0-based) of a batch of targets: line `index + 1` of the CLI's
+/// `solve --targets` file, item `index` of the Python package's `solve_batch`. The same seed
+/// whatever thread solves the item.
+pub fn batch_item(master: u64, index: u64) -> u64 {
+    derive(master, index.wrapping_add(1))
+}
+
 /// The seed of a stream named by a string (FNV-1a of the bytes, then mixed with `master`).
 pub fn derive_str(master: u64, name: &str) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;

@@ -1,0 +1,182 @@
+//! `swarmik solve --targets FILE.jsonl`: a streamed, chunked, parallel batch with ordered output.
+//!
+//! Three stages run at once, so the only serial work is moving bytes:
+//!
+//! * a reader thread reads the file line by line and hands out chunks of [`CHUNK`] lines;
+//! * the rayon pool parses, solves and formats each chunk (the JSON text of every result is
+//!   made by the thread that solved it);
+//! * a writer thread writes the finished chunks to standard output, in input order.
+//!
+//! At most a few chunks are in flight (bounded channels), so memory does not grow with the file.
+//! Each target's seed comes from the master seed and its line number
+//! ([`swarmik::seed::batch_item`]), so the output is the same for any thread count.
+
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde_json::{json, Value};
+use std::io::{BufRead, Write};
+use std::path::Path;
+use std::process::ExitCode;
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
+use swarmik::solve::{SolveReport, Solver};
+
+/// Lines per chunk: large enough that the end of a chunk (one thread finishing its last
+/// target while the other waits) costs little, small enough to keep memory flat.
+pub const CHUNK: usize = 2048;
+
+/// Chunks queued between stages.
+const IN_FLIGHT: usize = 2;
+
+/// Non-empty lines: (1-based line number, text).
+type Lines = Vec<(usize, String)>;
+
+/// The formatted results of one chunk.
+struct Done {
+    /// One JSON line per target, each ending in `\n`.
+    text: String,
+    /// Error messages (line number, message) for the standard error.
+    errors: Vec<(usize, String)>,
+    /// Every target solved.
+    all_ok: bool,
+}
+
+fn read_chunks(path: &Path, tx: SyncSender<Lines>) -> Result<()> {
+    let file =
+        std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut chunk = Vec::with_capacity(CHUNK);
+    for (i, l) in std::io::BufReader::new(file).lines().enumerate() {
+        let l = l.with_context(|| format!("{}: cannot read line {}", path.display(), i + 1))?;
+        if !l.trim().is_empty() {
+            chunk.push((i + 1, l));
+        }
+        if chunk.len() == CHUNK {
+            if tx.send(std::mem::take(&mut chunk)).is_err() {
+                return Ok(()); // the consumer stopped (its error is reported there)
+            }
+            chunk.reserve(CHUNK);
+        }
+    }
+    if !chunk.is_empty() {
+        let _ = tx.send(chunk);
+    }
+    Ok(())
+}
+
+fn write_chunks(path: &Path, rx: Receiver<Done>) -> Result<()> {
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
+    for d in rx {
+        out.write_all(d.text.as_bytes())?;
+        for (n, e) in &d.errors {
+            eprintln!("error: {}: line {n}: {e}", path.display());
+        }
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn solve_line(
+    robot: &swarmik::Robot,
+    solver: &Solver,
+    seed: u64,
+    n: usize,
+    line: &str,
+) -> Result<SolveReport> {
+    let v: Value = serde_json::from_str(line).context("malformed JSON")?;
+    let goal = crate::targets::goal_from_json(robot, &v)?;
+    Ok(solver.solve(robot, &goal, swarmik::seed::batch_item(seed, n as u64 - 1))?)
+}
+
+fn solve_chunk(
+    robot: &swarmik::Robot,
+    solver: &Solver,
+    seed: u64,
+    lines: &Lines,
+    bar: &ProgressBar,
+) -> Done {
+    let results: Vec<(String, Option<String>, bool)> = lines
+        .par_iter()
+        .map(|(n, l)| {
+            let r = solve_line(robot, solver, seed, *n, l);
+            bar.inc(1);
+            let (v, err, ok) = match r {
+                Ok(r) => {
+                    let mut v = crate::cmd_solve::report_json(robot, &r);
+                    if let Value::Object(m) = &mut v {
+                        m.insert("line".into(), json!(n));
+                    }
+                    (v, None, r.success)
+                }
+                Err(e) => {
+                    let e = format!("{e:#}");
+                    (json!({"line": n, "error": e}), Some(e), false)
+                }
+            };
+            let mut s = serde_json::to_string(&v).unwrap_or_else(|e| {
+                json!({"line": n, "error": format!("cannot format the result: {e}")}).to_string()
+            });
+            s.push('\n');
+            (s, err, ok)
+        })
+        .collect();
+    let mut d = Done {
+        text: String::with_capacity(results.iter().map(|r| r.0.len()).sum()),
+        errors: Vec::new(),
+        all_ok: true,
+    };
+    for ((s, err, ok), (n, _)) in results.into_iter().zip(lines) {
+        d.text.push_str(&s);
+        d.all_ok &= ok;
+        if let Some(e) = err {
+            d.errors.push((*n, e));
+        }
+    }
+    d
+}
+
+/// Solves every target of the JSON-lines file `path`, one JSON result line per target in input
+/// order. Exit code 0 when all are solved, 2 when some are not, 1 when some lines are invalid.
+pub fn solve_file(
+    robot: &swarmik::Robot,
+    solver: &Solver,
+    path: &Path,
+    seed: u64,
+) -> Result<ExitCode> {
+    let bar = ProgressBar::no_length();
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} solving: {pos} targets, {per_sec}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
+    let (lines_tx, lines_rx) = sync_channel::<Lines>(IN_FLIGHT);
+    let (done_tx, done_rx) = sync_channel::<Done>(IN_FLIGHT);
+    let (mut all_ok, mut errors) = (true, 0usize);
+    std::thread::scope(|s| -> Result<()> {
+        let reader = s.spawn(move || read_chunks(path, lines_tx));
+        let writer = s.spawn(move || write_chunks(path, done_rx));
+        for lines in lines_rx {
+            let d = solve_chunk(robot, solver, seed, &lines, &bar);
+            all_ok &= d.all_ok;
+            errors += d.errors.len();
+            if done_tx.send(d).is_err() {
+                break; // the writer failed; its error is reported below
+            }
+        }
+        drop(done_tx);
+        let written = writer
+            .join()
+            .map_err(|_| anyhow::anyhow!("the writer thread panicked"))?;
+        let read = reader
+            .join()
+            .map_err(|_| anyhow::anyhow!("the reader thread panicked"))?;
+        read.and(written)
+    })?;
+    bar.finish_and_clear();
+    Ok(if errors > 0 {
+        ExitCode::from(1)
+    } else if all_ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(2)
+    })
+}
