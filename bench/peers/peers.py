@@ -9,6 +9,7 @@ robots/urdf/<robot>.urdf (base link `base_link`, tip = the end-effector name), a
 
   * roboticstoolbox-python `ik_LM` (Levenberg-Marquardt, method "chan", default ilimit/slimit),
   * TRAC-IK through the `pytracik` binding (solve type "Speed"), when it is installed,
+  * swarmik's own Python package (`swarmik.Solver("hybrid")`), when it is installed,
 
 from q0 with the same tolerances and time cap. Success is checked here, independently of the
 solver: forward kinematics by roboticstoolbox from the returned joints must put the tip within
@@ -28,6 +29,12 @@ import numpy as np
 
 warnings.filterwarnings("ignore")
 import roboticstoolbox as rtb  # noqa: E402
+
+try:
+    import swarmik
+except Exception as e:  # pragma: no cover - depends on the environment
+    swarmik = None
+    SWARMIK_ERROR = repr(e)
 
 try:
     import pytracik  # noqa: F401
@@ -113,6 +120,18 @@ def run(robot, cases, urdf, args):
                 return ets.ik_LM(target, q0=q0, tol=tol, joint_limits=True).q
 
             solvers.append(("rtb ik_LM", lm))
+        if "swarmik" in args.solvers:
+            if swarmik is None:
+                rows.append(f"| {robot} | swarmik (Python) | – | | | | n/a: swarmik not importable ({SWARMIK_ERROR}) | | | | |")
+            else:
+                sw_robot = swarmik.Robot.from_urdf(urdf, "base_link", tip)
+                sw = swarmik.Solver("hybrid", timeout_ms=args.cap_ms, tolerances=(args.pos_tol, ori))
+
+                def sk(target, q0, sw=sw, sw_robot=sw_robot):
+                    # The hybrid's first start is the middle of the limits, which is q0 here.
+                    return sw.solve(sw_robot, target, seed=0).q
+
+                solvers.append(("swarmik (Python)", sk))
         if "trac_ik" in args.solvers:
             if TracIK is None:
                 rows.append(f"| {robot} | TRAC-IK | – | | | | n/a: pytracik not importable ({TRAC_ERROR}) | | | | |")
@@ -153,7 +172,7 @@ def main():
     p.add_argument("--ori-tol", default="1e-5,1e-6", help="radians, comma-separated")
     p.add_argument("--cap-ms", type=float, default=5.0)
     p.add_argument("--samples", type=int, default=None, help="use the first N targets only")
-    p.add_argument("--solvers", default="ik_lm,trac_ik")
+    p.add_argument("--solvers", default="swarmik,ik_lm,trac_ik")
     p.add_argument("--trac-eps", type=float, default=None,
                    help="TRAC-IK epsilon (default min(tolerances)/sqrt(3): its test is per twist component)")
     args = p.parse_args()

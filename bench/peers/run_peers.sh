@@ -18,6 +18,10 @@ fi
 "$VENV/bin/python" -m pip install -q -r bench/peers/requirements-tracik.txt \
   || echo "pytracik could not be installed; TRAC-IK rows will be n/a" >&2
 
+# swarmik's Python package (crates/swarmik-py), for its rows beside the peers.
+"$VENV/bin/python" -m pip install -q ./crates/swarmik-py \
+  || echo "the swarmik Python package could not be built; its rows will be n/a" >&2
+
 mkdir -p "$OUT"
 cargo run -q -p swarmik --example bench_ik_targets -- "$OUT/targets" "$SAMPLES" "$SEED"
 "$VENV/bin/python" bench/peers/peers.py --targets "$OUT/targets" "$@" | tee "$OUT/peers.md"
