@@ -4,6 +4,7 @@
 
 mod arrays;
 mod errors;
+mod experiment;
 mod robot;
 mod solver;
 
@@ -28,6 +29,7 @@ fn _swarmik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solver::algorithms, m)?)?;
     m.add_function(wrap_pyfunction!(solver::batch_seed, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_robots, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::run_experiment, m)?)?;
     m.add("SwarmikError", py.get_type::<errors::SwarmikError>())?;
     m.add(
         "InvalidRobotError",

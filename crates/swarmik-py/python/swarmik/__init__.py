@@ -29,6 +29,7 @@ from ._swarmik import (  # noqa: F401
     batch_seed,
     builtin_robots,
     ik,
+    run_experiment,
 )
 
 __all__ = [
@@ -48,4 +49,5 @@ __all__ = [
     "batch_seed",
     "builtin_robots",
     "ik",
+    "run_experiment",
 ]

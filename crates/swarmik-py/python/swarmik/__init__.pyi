@@ -222,3 +222,19 @@ def algorithms() -> List[str]:
 
 def builtin_robots() -> List[str]:
     """Names of the built-in robots."""
+
+def run_experiment(
+    name: str,
+    out: Union[str, PathLike],
+    *,
+    runs: Optional[int] = None,
+    iterations: Optional[int] = None,
+    robots: Optional[Sequence[str]] = None,
+    seed: Optional[int] = None,
+    threads: Optional[int] = None,
+    plots: bool = True,
+) -> Dict[str, object]:
+    """Runs one of the paper's experiments ("sweep-c", "sweep-w", "adaptive", "mutation",
+    "identify", "paper") into folder `out` (resumable), then writes its tables and plots, as
+    `swarmik experiment NAME --out OUT`. Returns total, already_done, executed, remaining,
+    tables (path of tables.md), warnings."""
