@@ -1,12 +1,12 @@
 //! Argument parsing shared by several subcommands.
 
 use anyhow::{bail, Context, Result};
-use swarmik::kinematics::JointKind;
+use swarmik::model::JointKind;
 use swarmik::Robot;
 
 /// Loads `--robot`: a built-in name or a robot file.
 pub fn load_robot(name: &str) -> Result<Robot> {
-    Ok(swarmik::robots::load(name)?)
+    Ok(swarmik::model::load(name)?)
 }
 
 /// Parses a comma-separated list of numbers, naming the bad token on error.
@@ -56,7 +56,12 @@ pub fn parse_joints(
             }
         }
     }
-    robot.check_joints(&q, allow_outside).map_err(|e| {
+    let checked = if allow_outside {
+        robot.check_joints_ignoring_limits(&q)
+    } else {
+        robot.check_joints(&q)
+    };
+    checked.map_err(|e| {
         if matches!(e, swarmik::Error::OutsideLimits { .. }) {
             anyhow::anyhow!("{e} (pass --allow-outside-limits to evaluate it anyway)")
         } else {
@@ -94,7 +99,7 @@ pub fn load_robot_with(a: &RobotArgs) -> Result<Robot> {
             if tips.is_empty() {
                 bail!("--tip is empty");
             }
-            Ok(swarmik::urdf::from_file(&a.robot, base, &tips)?)
+            Ok(swarmik::model::urdf::from_file(&a.robot, base, &tips)?)
         }
         (true, _, _) => bail!("a URDF robot needs --base LINK and --tip LINK[,LINK...]"),
         (false, None, None) => load_robot(&a.robot),

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use std::time::Duration;
 use swarmik::bench_ik::{make_cases, run_cases, write_cases_jsonl, BenchIkConfig, BenchIkReport};
 use swarmik::goal::Goal;
-use swarmik::solve::{Solver, SolverConfig};
+use swarmik::ik::solve::{Solver, SolverConfig};
 
 /// Arguments of `swarmik bench ik`.
 #[derive(Args)]
@@ -62,7 +62,7 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
     let names = a
         .robots
         .clone()
-        .unwrap_or_else(|| swarmik::robots::builtin_names().join(","));
+        .unwrap_or_else(|| swarmik::model::builtin_names().join(","));
     for n in names.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         robots.push(crate::args::load_robot(n)?);
     }
@@ -99,14 +99,14 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
                 time_cap: Duration::from_secs_f64(a.cap_ms * 1e-3),
             };
             let mut overrides = toml::Table::new();
-            swarmik::solve::set_path(
+            swarmik::ik::solve::set_path(
                 &mut overrides,
                 "algorithm",
                 toml::Value::String(a.algorithm.clone()),
             )?;
             for kv in &a.set {
                 let (k, v) = crate::cmd_solve::split_setting(kv)?;
-                swarmik::solve::set_path(&mut overrides, k, v)?;
+                swarmik::ik::solve::set_path(&mut overrides, k, v)?;
             }
             let mut sc = SolverConfig::from_overrides(overrides)?;
             sc.tolerances.position_m = tol;
@@ -122,7 +122,7 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
                 |robot, targets, _q0, _cap| {
                     i += 1;
                     let goal = Goal::full_pose(targets.to_vec());
-                    match solver.solve(robot, &goal, swarmik::seed::derive(a.seed, i)) {
+                    match solver.solve_seeded(robot, &goal, swarmik::seed::derive(a.seed, i)) {
                         Ok(rep) => rep.joints,
                         Err(_) => robot.middle(),
                     }

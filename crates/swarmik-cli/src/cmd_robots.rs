@@ -16,8 +16,8 @@ pub struct RobotsArgs {
 /// Lists the built-in robots.
 pub fn run(a: RobotsArgs) -> Result<ExitCode> {
     let mut all = Vec::new();
-    for name in swarmik::robots::builtin_names() {
-        all.push(swarmik::robots::builtin(name)?);
+    for name in swarmik::model::builtin_names() {
+        all.push(swarmik::model::builtin(name)?);
     }
     if a.json {
         let v: Vec<_> = all
@@ -50,10 +50,10 @@ pub fn run(a: RobotsArgs) -> Result<ExitCode> {
         );
         for j in r.joints() {
             let (lo, hi, u) = match j.kind {
-                swarmik::kinematics::JointKind::Revolute => {
+                swarmik::model::JointKind::Revolute => {
                     (j.lower.to_degrees(), j.upper.to_degrees(), "deg")
                 }
-                swarmik::kinematics::JointKind::Prismatic => (j.lower, j.upper, r.unit().symbol()),
+                swarmik::model::JointKind::Prismatic => (j.lower, j.upper, r.unit().symbol()),
             };
             println!(
                 "    {:<8} {:<9} [{lo:>8.2}, {hi:>8.2}] {u}",

@@ -11,7 +11,7 @@ use std::io::{BufRead, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use swarmik::goal::Goal;
-use swarmik::solve::{SolveReport, Solver, SolverConfig};
+use swarmik::ik::solve::{SolveReport, Solver, SolverConfig};
 
 /// Arguments of `swarmik solve`.
 #[derive(Args)]
@@ -88,7 +88,7 @@ impl SolverArgs {
         }
         for kv in &self.set {
             let (k, value) = split_setting(kv)?;
-            swarmik::solve::set_path(&mut overrides, k, value)?;
+            swarmik::ik::solve::set_path(&mut overrides, k, value)?;
         }
         // The shorthand flags, each the same as one `--set` key.
         let flags = [
@@ -113,10 +113,11 @@ impl SolverArgs {
         ];
         for (key, value) in flags {
             if let Some(v) = value {
-                swarmik::solve::set_path(&mut overrides, key, v)?;
+                swarmik::ik::solve::set_path(&mut overrides, key, v)?;
             }
         }
-        let flag = |t: &mut toml::Table, k: &str, v: toml::Value| swarmik::solve::set_path(t, k, v);
+        let flag =
+            |t: &mut toml::Table, k: &str, v: toml::Value| swarmik::ik::solve::set_path(t, k, v);
         if let Some(s) = &self.solutions {
             let k: i64 = if s == "all" {
                 0
@@ -191,7 +192,7 @@ pub fn run(a: SolveArgs) -> Result<ExitCode> {
             }
         }
     };
-    let r = solver.solve(&robot, &goal, a.solver.seed)?;
+    let r = solver.solve_seeded(&robot, &goal, a.solver.seed)?;
     if a.json {
         println!("{}", serde_json::to_string(&report_json(&robot, &r))?);
     } else {
@@ -218,10 +219,10 @@ fn print_human(robot: &swarmik::Robot, r: &SolveReport) {
         .iter()
         .zip(robot.joints())
         .map(|(v, j)| match j.kind {
-            swarmik::kinematics::JointKind::Revolute => {
+            swarmik::model::JointKind::Revolute => {
                 format!("{}={:.6}°", j.name, v.to_degrees())
             }
-            swarmik::kinematics::JointKind::Prismatic => {
+            swarmik::model::JointKind::Prismatic => {
                 format!("{}={:.6}{}", j.name, v, robot.unit())
             }
         })
@@ -282,7 +283,7 @@ fn solve_many(
                 let goal = goal_from_json(robot, &v)?;
                 // A per-target seed derived from the master seed and the line number, so results
                 // do not depend on scheduling.
-                Ok(solver.solve(robot, &goal, swarmik::seed::derive(seed, *n as u64))?)
+                Ok(solver.solve_seeded(robot, &goal, swarmik::seed::derive(seed, *n as u64))?)
             })();
             bar.inc(1);
             (*n, r.map_err(|e| format!("{e:#}")))

@@ -8,8 +8,8 @@ use serde_json::{json, Value};
 use std::io::BufRead;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use swarmik::refine::RefineConfig;
-use swarmik::track::{track, TrackConfig};
+use swarmik::ik::track::{track, TrackConfig};
+use swarmik::lm::RefineConfig;
 
 /// Arguments of `swarmik track`.
 #[derive(Args)]
@@ -63,12 +63,12 @@ pub fn run(a: TrackArgs) -> Result<ExitCode> {
         .map(|s| parse_joints(&robot, s, false, false))
         .transpose()
         .context("--start")?;
-    let rc = RefineConfig {
-        position_tolerance: Some(robot.unit().from_metres(a.position_tolerance)),
-        orientation_tolerance: a.orientation_tolerance,
-        ..RefineConfig::default()
-    }
-    .check()?;
+    let rc = RefineConfig::default()
+        .check()?
+        .with_tolerances(swarmik::Tolerances {
+            position_m: a.position_tolerance,
+            orientation_rad: a.orientation_tolerance,
+        })?;
     let tc = TrackConfig {
         max_step: a.max_step,
         seed: a.seed,

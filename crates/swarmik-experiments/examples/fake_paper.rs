@@ -7,7 +7,7 @@
 
 use std::time::Instant;
 
-use swarmik_experiments::seed::splitmix64;
+use swarmik::seed::mix as splitmix64;
 use swarmik_experiments::{
     report, run_experiment, ExperimentConfig, NoProgress, ReportOptions, RunOptions, RunOutcome,
     RunSpec,

@@ -5,7 +5,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::seed::{canonical_f64, derive_seed};
+use swarmik::seed::{derive_named, fnv1a64};
 
 /// The robots of the paper's tables, in the paper's row order.
 pub const PAPER_ROBOTS: [&str; 6] = [
@@ -20,10 +20,10 @@ pub const PAPER_ROBOTS: [&str; 6] = [
 /// The algorithm names the cells use; the executor maps each to a swarm configuration.
 ///
 /// - `pso`: constant parameters from the cell (`w`, `c1`, `c2`), as in Tables 7–14;
-/// - `spso`: Clerc–Kennedy constriction (spec §3), the paper's "PSO" of Tables 17–18;
-/// - `pso1` … `pso13`: the thirteen adaptive variants (spec §4), `w` from `w_start` to `w_end`;
-/// - `mupso`: SPSO with the mutation of spec §5;
-/// - `mldiw`, `mu-mldiw`: MLDIW variant `variant` (knots of spec §4) without/with mutation,
+/// - `spso`: Clerc–Kennedy constriction (docs/swarm.md), the paper's "PSO" of Tables 17–18;
+/// - `pso1` … `pso13`: the thirteen adaptive variants (docs/swarm.md, schedules), `w` from `w_start` to `w_end`;
+/// - `mupso`: SPSO with the mutation of docs/swarm.md (MuPSO);
+/// - `mldiw`, `mu-mldiw`: MLDIW variant `variant` (knots of docs/swarm.md (schedules)) without/with mutation,
 ///   `w` from `w_start` to `w_end`, `c1 = c2 = 2.05`;
 /// - `nldiw`, `mu-nldiw`: NLDIW with exponent `n` without/with mutation, same ranges.
 pub const ALGORITHMS: [&str; 20] = [
@@ -203,7 +203,7 @@ pub struct ExperimentConfig {
     pub mldiw_variant: u32,
     /// `mutation`: the NLDIW exponent (OURS: 3, the paper's choice for robots).
     pub nldiw_n: f64,
-    /// The paper's joint-limit mode (spec §2, OURS): particles may leave the limits inside a
+    /// The paper's joint-limit mode (docs/kinematics.md (pose error), OURS): particles may leave the limits inside a
     /// box widened by half the range per side, with a penalty of 2 per joint out of range.
     /// Off by default: particles never leave the limits.
     pub paper_limits: bool,
@@ -485,7 +485,7 @@ impl ExperimentConfig {
     /// The seed of run `run` of `cell`: derived from the master seed and the run's identity
     /// (robot, algorithm, parameters, target mode, run index), never from scheduling.
     pub fn run_seed(&self, cell: &Cell, run: usize) -> u64 {
-        derive_seed(self.master_seed, &format!("run|{}|{run}", cell.key()))
+        derive_named(self.master_seed, &format!("run|{}|{run}", cell.key()))
     }
 
     /// The target of run `run` of `cell`.
@@ -493,7 +493,7 @@ impl ExperimentConfig {
         match cell.target {
             TargetMode::Ideal => TargetChoice::Ideal,
             TargetMode::Random => TargetChoice::Random {
-                seed: derive_seed(self.master_seed, &format!("target|{}|{run}", cell.robot)),
+                seed: derive_named(self.master_seed, &format!("target|{}|{run}", cell.robot)),
             },
         }
     }
@@ -501,7 +501,7 @@ impl ExperimentConfig {
     /// Stable fingerprint of the configuration (FNV-1a of its JSON), 16 hex digits.
     pub fn fingerprint(&self) -> String {
         let json = serde_json::to_string(self).unwrap_or_default();
-        format!("{:016x}", crate::seed::fnv1a64(json.as_bytes()))
+        format!("{:016x}", fnv1a64(json.as_bytes()))
     }
 }
 
@@ -671,5 +671,22 @@ mod tests {
             ..Default::default()
         };
         assert_ne!(other.fingerprint(), c.fingerprint());
+    }
+}
+
+/// Canonical text of an `f64` for identities: the IEEE bits in hex (`-0.0` folded into `0.0`).
+pub fn canonical_f64(v: f64) -> String {
+    let v = if v == 0.0 { 0.0 } else { v };
+    format!("{:016x}", v.to_bits())
+}
+
+#[cfg(test)]
+mod canonical_tests {
+    use super::canonical_f64;
+
+    #[test]
+    fn negative_zero_is_canonicalised() {
+        assert_eq!(canonical_f64(-0.0), canonical_f64(0.0));
+        assert_ne!(canonical_f64(0.7), canonical_f64(0.70000001));
     }
 }

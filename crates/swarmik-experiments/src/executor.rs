@@ -13,13 +13,14 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::BTreeMap;
 use swarmik::goal::Goal;
-use swarmik::kinematics::JointKind;
-use swarmik::objective::{PoseObjective, Tolerances, DEFAULT_LAMBDA_M_PER_RAD};
+use swarmik::ik::objective::{PoseObjective, DEFAULT_LAMBDA_M_PER_RAD};
+use swarmik::model::JointKind;
 use swarmik::pso::{
     preset, preset_with_range, BoundaryMode, CurveRecorder, InertiaLaw, MldiwVariant, NoObserver,
     Schedule, Swarm, SwarmConfig,
 };
 use swarmik::Robot;
+use swarmik::Tolerances;
 
 /// Runs cells with the swarm. Robots are loaded once.
 #[derive(Debug)]
@@ -36,7 +37,7 @@ impl SwarmExecutor {
     pub fn new(robots: &[String], paper_limits: bool) -> swarmik::Result<SwarmExecutor> {
         let mut map = BTreeMap::new();
         for r in robots {
-            map.insert(r.clone(), swarmik::robots::load(r)?);
+            map.insert(r.clone(), swarmik::model::load(r)?);
         }
         Ok(SwarmExecutor {
             robots: map,
@@ -70,14 +71,8 @@ impl SwarmExecutor {
                 if let (Some(v), InertiaLaw::Mldiw { variant, .. }) =
                     (cell.param("variant"), &mut pr.schedule.inertia)
                 {
-                    *variant = match v as u32 {
-                        1 => MldiwVariant::Mldiw1,
-                        2 => MldiwVariant::Mldiw2,
-                        3 => MldiwVariant::Mldiw3,
-                        4 => MldiwVariant::Mldiw4,
-                        5 => MldiwVariant::Mldiw5,
-                        other => return Err(format!("MLDIW variant {other} does not exist (1–5)")),
-                    };
+                    *variant = MldiwVariant::from_number(v)
+                        .ok_or_else(|| format!("MLDIW variant {v} does not exist (1–5)"))?;
                 }
                 if let (Some(v), InertiaLaw::Nldiw { n, .. }) =
                     (cell.param("n"), &mut pr.schedule.inertia)
@@ -165,7 +160,7 @@ impl Executor for SwarmExecutor {
             goal_iteration: out.goal_iteration,
             evaluations: out.evaluations,
             time_us: out.elapsed.as_micros() as u64,
-            stop: format!("{:?}", out.stop),
+            stop: out.stop,
             prismatic: robot
                 .joints()
                 .iter()

@@ -27,7 +27,7 @@ pub mod plots;
 pub mod record;
 pub mod report;
 pub mod runner;
-pub mod seed;
+pub mod shard;
 pub mod stats;
 
 pub use config::{

@@ -12,10 +12,11 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
+use swarmik::StopReason;
 
 use crate::config::{Cell, ExperimentConfig, TargetChoice};
 use crate::error::{Error, Result};
-use crate::runner::Shard;
+use crate::shard::Shard;
 
 /// Name of the records file inside an experiment folder.
 pub const RECORDS_FILE: &str = "records.jsonl";
@@ -132,8 +133,9 @@ pub struct RunOutcome {
     pub evaluations: u64,
     /// Wall time of the run (µs). Not compared when checking two records for equality.
     pub time_us: u64,
-    /// Why the run stopped (the solver's stop reason, as text).
-    pub stop: String,
+    /// Why the run stopped (records written before the stop reasons were unified spell it
+    /// `MaxIterations`; both spellings read).
+    pub stop: StopReason,
     /// The best joints found (rad for revolute, mm for prismatic joints).
     #[serde(with = "real::vec")]
     pub joints: Vec<f64>,
@@ -168,7 +170,7 @@ impl Default for RunOutcome {
             goal_iteration: None,
             evaluations: 0,
             time_us: 0,
-            stop: String::new(),
+            stop: StopReason::MaxIterations,
             joints: Vec::new(),
             prismatic: Vec::new(),
             target_joints: None,

@@ -6,7 +6,6 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
 use crate::config::{Cell, ExperimentConfig, TargetChoice};
 use crate::error::{Error, Result};
@@ -14,6 +13,7 @@ use crate::record::{
     config_differences, read_manifest, read_records, write_manifest, Manifest, RecordWriter,
     RunOutcome, RunRecord, MANIFEST_FILE, RECORDS_FILE,
 };
+pub use crate::shard::Shard;
 
 /// Everything the executor needs to perform one run.
 #[derive(Clone, Debug)]
@@ -69,49 +69,6 @@ pub trait Progress: Sync {
 pub struct NoProgress;
 
 impl Progress for NoProgress {}
-
-/// A deterministic slice of the runs: run number `k` (in canonical order: cells sorted by key,
-/// then run index) belongs to shard `k mod count`. Indices are 0-based, as Slurm's
-/// `--array=0-(N-1)` gives them.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    /// This shard, `0..count`.
-    pub index: usize,
-    /// Number of shards.
-    pub count: usize,
-}
-
-impl Shard {
-    /// Checks `index < count`, `count ≥ 1`.
-    pub fn new(index: usize, count: usize) -> Result<Shard> {
-        if count == 0 || index >= count {
-            return Err(Error::InvalidConfig(format!(
-                "shard {index}/{count}: need 0 <= index < count (shards are numbered from 0)"
-            )));
-        }
-        Ok(Shard { index, count })
-    }
-
-    /// Parses `I/N`.
-    pub fn parse(text: &str) -> Result<Shard> {
-        let bad = || Error::InvalidConfig(format!("shard `{text}` is not of the form I/N"));
-        let (i, n) = text.split_once('/').ok_or_else(bad)?;
-        let i = i.trim().parse().map_err(|_| bad())?;
-        let n = n.trim().parse().map_err(|_| bad())?;
-        Shard::new(i, n)
-    }
-
-    /// Whether run number `k` of the canonical order is this shard's.
-    pub fn owns(&self, k: usize) -> bool {
-        k % self.count == self.index
-    }
-}
-
-impl std::fmt::Display for Shard {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}/{}", self.index, self.count)
-    }
-}
 
 /// How to run (not part of the configuration's fingerprint).
 #[derive(Clone, Copy, Debug, Default)]

@@ -2,8 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
+use swarmik::seed::mix as splitmix64;
 use swarmik_experiments::report::{cell_stats, counted_fitness};
-use swarmik_experiments::seed::splitmix64;
 use swarmik_experiments::stats;
 use swarmik_experiments::{
     load, report, run_experiment, ExperimentConfig, NoProgress, ReportOptions, RunOptions,
@@ -29,7 +29,7 @@ fn fake(spec: &RunSpec<'_>) -> Result<RunOutcome, String> {
         goal_iteration: None,
         evaluations: 1,
         time_us: 5,
-        stop: "iterations".into(),
+        stop: swarmik::StopReason::MaxIterations,
         joints: (0..dof).map(|j| 0.2 * j as f64 + fitness).collect(),
         prismatic: (0..dof).map(|j| dof == 4 && j == 0).collect(),
         target_joints: Some((0..dof).map(|j| 0.2 * j as f64).collect()),

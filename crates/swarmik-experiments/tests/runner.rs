@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use swarmik_experiments::seed::splitmix64;
+use swarmik::seed::mix as splitmix64;
 use swarmik_experiments::{
     load, merge, report, run_experiment, Error, ExperimentConfig, ExperimentKind, NoProgress,
     Progress, ReportOptions, RunOptions, RunOutcome, RunRecord, RunSpec, Shard, TargetChoice,
@@ -32,7 +32,11 @@ fn fake(spec: &RunSpec<'_>) -> Result<RunOutcome, String> {
         goal_iteration: success.then_some(last),
         evaluations: (spec.iterations * spec.swarm) as u64,
         time_us: 0,
-        stop: if success { "goal" } else { "iterations" }.into(),
+        stop: if success {
+            swarmik::StopReason::GoalReached
+        } else {
+            swarmik::StopReason::MaxIterations
+        },
         joints,
         prismatic: (0..dof).map(|j| dof == 4 && j == 0).collect(),
         target_joints: Some(match spec.target {

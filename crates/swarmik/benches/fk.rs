@@ -23,8 +23,9 @@ use nalgebra::Matrix4;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Duration;
-use swarmik::kinematics::{BatchFk, BatchKernel, FixedTransform, FkWorkspace, Motion};
-use swarmik::{robots, Frame, Robot};
+use swarmik::kinematics::{BatchFk, BatchKernel, FkWorkspace};
+use swarmik::model::{FixedTransform, Motion};
+use swarmik::{model, Frame, Robot};
 
 /// One DH row of the naive chain, read from the model.
 struct NaiveRow {
@@ -62,7 +63,7 @@ impl Naive {
                     ca,
                     sa,
                     d: s.d,
-                    theta: s.theta,
+                    theta: s.theta(),
                     motion: s.motion,
                 }
             })
@@ -123,7 +124,7 @@ fn joint_vectors(robot: &Robot, n: usize) -> Vec<f64> {
 }
 
 fn bench_robot<M: Measurement>(c: &mut Criterion<M>, name: &str, on_cpu: bool) {
-    let robot = robots::builtin(name).expect("built-in robot");
+    let robot = model::builtin(name).expect("built-in robot");
     let dof = robot.dof();
     let ne = robot.end_effectors().len();
     let nmax = 1024;
@@ -209,7 +210,7 @@ fn bench_robot<M: Measurement>(c: &mut Criterion<M>, name: &str, on_cpu: bool) {
 }
 
 fn fk_benches<M: Measurement>(c: &mut Criterion<M>, on_cpu: bool) {
-    let kernel = BatchFk::new(&robots::builtin("scara4").expect("built-in robot")).kernel_name();
+    let kernel = BatchFk::new(&model::builtin("scara4").expect("built-in robot")).kernel_name();
     eprintln!("BatchFk kernel on this CPU: {kernel}");
     bench_robot(c, "articulated6_big", on_cpu);
     bench_robot(c, "dual_arm17", on_cpu);

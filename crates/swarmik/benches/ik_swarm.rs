@@ -22,8 +22,9 @@ use rand08::SeedableRng;
 use std::cell::RefCell;
 use std::hint::black_box;
 use swarmik::goal::Goal;
-use swarmik::objective::{PoseObjective, PoseWorkspace, Tolerances, DEFAULT_LAMBDA_M_PER_RAD};
+use swarmik::ik::objective::{PoseObjective, PoseWorkspace, DEFAULT_LAMBDA_M_PER_RAD};
 use swarmik::pso::{NoObserver, NoPolish, Objective, Swarm, SwarmConfig};
+use swarmik::Tolerances;
 
 const PARTICLES: usize = 40;
 const ITERATIONS: usize = 100;
@@ -100,7 +101,7 @@ fn evals_per_second<M: Measurement>(c: &mut Criterion<M>, on_cpu: bool) {
             .measurement_time(std::time::Duration::from_secs(6));
     }
     for name in ["articulated6_big", "dual_arm17"] {
-        let robot = swarmik::robots::builtin(name).expect("built-in robot");
+        let robot = swarmik::model::builtin(name).expect("built-in robot");
         let obj = objective(&robot);
         // Both spend PARTICLES · (ITERATIONS + 1) evaluations.
         g.throughput(Throughput::Elements((PARTICLES * (ITERATIONS + 1)) as u64));
@@ -129,7 +130,7 @@ fn paired_ratio() {
     let evals = (PARTICLES * (ITERATIONS + 1)) as f64;
     println!("paired comparison: {pairs} alternated pairs of ~20 ms blocks (wall clock)");
     for name in ["articulated6_big", "dual_arm17"] {
-        let robot = swarmik::robots::builtin(name).expect("built-in robot");
+        let robot = swarmik::model::builtin(name).expect("built-in robot");
         let obj = objective(&robot);
         let swarm = swarm();
         let mut ws = obj.workspace();
@@ -187,7 +188,7 @@ fn mupso_solve_time<M: Measurement>(c: &mut Criterion<M>) {
         "stanford6",
         "dual_arm17",
     ] {
-        let robot = swarmik::robots::builtin(name).expect("built-in robot");
+        let robot = swarmik::model::builtin(name).expect("built-in robot");
         let obj = objective(&robot);
         let swarm = Swarm::new(
             SwarmConfig::default()

@@ -97,7 +97,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             return Err(format!("unknown robot {name}").into());
         };
         let path = format!("{dir}/{name}.urdf");
-        let robot = swarmik::urdf::from_file(&path, "base_link", tips)?;
+        let robot = swarmik::model::urdf::from_file(&path, "base_link", tips)?;
         for &ori in &args.ori_tols {
             let cfg = BenchIkConfig {
                 samples: args.samples,

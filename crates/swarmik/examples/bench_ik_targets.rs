@@ -24,7 +24,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(&out)?;
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/urdf");
     for (name, tips) in ROBOTS {
-        let robot = swarmik::urdf::from_file(format!("{dir}/{name}.urdf"), "base_link", tips)?;
+        let robot =
+            swarmik::model::urdf::from_file(format!("{dir}/{name}.urdf"), "base_link", tips)?;
         let cases = make_cases(&robot, samples, seed);
         let path = format!("{out}/{name}.jsonl");
         write_cases_jsonl(

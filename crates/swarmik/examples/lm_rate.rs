@@ -15,7 +15,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::{Duration, Instant};
 use swarmik::goal::Goal;
-use swarmik::refine::{solve_lm_with, LmBudget, RefineConfig, RefineWorkspace};
+use swarmik::lm::{solve_lm_with, LmBudget, RefineConfig, RefineWorkspace};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -26,7 +26,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let names: Vec<String> = if args.len() > 1 {
         args[1..].to_vec()
     } else {
-        swarmik::robots::builtin_names()
+        swarmik::model::builtin_names()
             .iter()
             .map(|s| s.to_string())
             .collect()
@@ -53,7 +53,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "robot", "success", "mean ms", "median ms", "p99 ms", "max ms", "attempts", "iters"
     );
     for name in names {
-        let robot = swarmik::robots::builtin(&name)?;
+        let robot = swarmik::model::builtin(&name)?;
         let (lo, hi) = (robot.lower(), robot.upper());
         let tol_p = cfg.position_tolerance(&robot);
         let mut rng = ChaCha8Rng::seed_from_u64(2020);
@@ -70,7 +70,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let goal = Goal::from_fk(&robot, &q)?;
             // Best of `repeats` identical runs: the same seed gives the same work, so the
             // fastest run is the one least disturbed by other processes.
-            let mut best: Option<(f64, swarmik::refine::LmReport)> = None;
+            let mut best: Option<(f64, swarmik::lm::LmReport)> = None;
             for _ in 0..repeats {
                 let t = Instant::now();
                 let rep = solve_lm_with(&robot, &goal, None, &cfg, i as u64, &budget, &mut ws)?;

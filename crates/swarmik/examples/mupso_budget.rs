@@ -23,8 +23,9 @@
 use rayon::prelude::*;
 use std::time::Instant;
 use swarmik::goal::Goal;
-use swarmik::objective::{PoseObjective, Tolerances, DEFAULT_LAMBDA_M_PER_RAD};
+use swarmik::ik::objective::{PoseObjective, DEFAULT_LAMBDA_M_PER_RAD};
 use swarmik::pso::{NoObserver, NoPolish, Objective, Swarm, SwarmConfig};
+use swarmik::Tolerances;
 
 const SEEDS: u64 = 30;
 
@@ -80,7 +81,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let names: Vec<String> = if args.len() > 1 {
         args[1..].to_vec()
     } else {
-        swarmik::robots::builtin_names()
+        swarmik::model::builtin_names()
             .iter()
             .map(|s| s.to_string())
             .collect()
@@ -100,7 +101,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "wall s"
     );
     for name in &names {
-        let robot = swarmik::robots::builtin(name)?;
+        let robot = swarmik::model::builtin(name)?;
         let q = robot
             .ideal_joints()
             .ok_or_else(|| format!("robot `{name}` has no ideal joints"))?

@@ -13,7 +13,7 @@
 //!
 //! ```
 //! use swarmik::bench_ik::{bench_ik, BenchIkConfig};
-//! let robot = swarmik::robots::builtin("articulated3").unwrap();
+//! let robot = swarmik::model::builtin("articulated3").unwrap();
 //! let cfg = BenchIkConfig { samples: 20, ..BenchIkConfig::default() };
 //! // A "solver" that returns the initial guess: it succeeds only by luck.
 //! let report = bench_ik(&robot, &cfg, "initial guess", |_, _, q0, _| q0.to_vec()).unwrap();
@@ -24,7 +24,8 @@
 //! [`write_cases_jsonl`] writes the same targets for the Python peers in `bench/peers/`.
 
 use crate::error::{Error, Result};
-use crate::kinematics::{pose_errors, FkWorkspace, Frame, JointKind, Robot};
+use crate::kinematics::{pose_errors, FkWorkspace};
+use crate::model::{Frame, JointKind, Robot};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -151,7 +152,9 @@ pub fn verify(robot: &Robot, targets: &[Frame], q: &[f64], cfg: &BenchIkConfig) 
         position_error: f64::INFINITY,
         orientation_error: f64::INFINITY,
     };
-    if robot.check_joints(q, true).is_err() || targets.len() != robot.end_effectors().len() {
+    if robot.check_joints_ignoring_limits(q).is_err()
+        || targets.len() != robot.end_effectors().len()
+    {
         return malformed;
     }
     let within_limits = robot.within_limits(q);

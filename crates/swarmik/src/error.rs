@@ -6,6 +6,7 @@ use thiserror::Error;
 ///
 /// Not converging is **not** an error: solvers return a report with a stop reason.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A robot name that is neither a built-in robot nor a readable file.
     #[error("unknown robot `{name}`; built-in robots are: {known}")]

@@ -13,10 +13,10 @@ use kinematics_common::*;
 use nalgebra::{Matrix3, Matrix4, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use swarmik::kinematics::{
+use swarmik::model::RobotFile;
+use swarmik::model::{
     EndEffectorSpec, FixedTransform, Joint, JointKind, LengthUnit, Motion, Segment,
 };
-use swarmik::robots::{self, RobotFile};
 use swarmik::{Frame, Robot};
 
 /// Position tolerance (mm) for robots whose links are ≲ 1 m: ~1e4 ulp of the reach.
@@ -94,7 +94,7 @@ fn scara4_closed_form(q: &[f64]) -> Matrix4<f64> {
 }
 
 fn check_closed_form(name: &str, closed: fn(&[f64]) -> Matrix4<f64>) {
-    let robot = robots::builtin(name).unwrap();
+    let robot = swarmik::model::builtin(name).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0001);
     let mut qs = vec![robot.ideal_joints().unwrap().to_vec(), robot.middle()];
     qs.push(robot.lower());
@@ -122,7 +122,7 @@ fn scara4_matches_closed_form() {
 #[test]
 fn articulated3_known_pose_at_zero() {
     // q = 0: the arm is stretched along x at height 200: p = (370, 0, 200).
-    let robot = robots::builtin("articulated3").unwrap();
+    let robot = swarmik::model::builtin("articulated3").unwrap();
     let p = robot.fk(&[0.0, 0.0, 0.0]).unwrap()[0].p;
     assert!((p[0] - 370.0).abs() < 1e-12 && p[1].abs() < 1e-12 && (p[2] - 200.0).abs() < 1e-12);
 }
@@ -130,7 +130,7 @@ fn articulated3_known_pose_at_zero() {
 #[test]
 fn builtin_ideal_joints_match_table_18() {
     for r in paper_robots() {
-        let robot = robots::builtin(r.name).unwrap();
+        let robot = swarmik::model::builtin(r.name).unwrap();
         let ideal = robot
             .ideal_joints()
             .expect("every paper robot has ideal joints");
@@ -145,7 +145,7 @@ fn builtin_ideal_joints_match_table_18() {
 #[test]
 fn builtin_models_match_paper_tables() {
     for r in paper_robots() {
-        let robot = robots::builtin(r.name).unwrap();
+        let robot = swarmik::model::builtin(r.name).unwrap();
         assert_eq!(robot.dof(), r.dof(), "{}", r.name);
         assert_eq!(robot.unit(), LengthUnit::Millimetre, "{}", r.name);
         for (j, (joint, row)) in robot.joints().iter().zip(r.rows()).enumerate() {
@@ -167,7 +167,7 @@ fn builtin_models_match_paper_tables() {
 #[test]
 fn every_paper_robot_at_ideal_joints_matches_matrix_chain() {
     for r in paper_robots() {
-        let robot = robots::builtin(r.name).unwrap();
+        let robot = swarmik::model::builtin(r.name).unwrap();
         let q = r.ideal();
         let poses = robot.fk(&q).unwrap();
         let reference = r.fk(&q);
@@ -187,7 +187,7 @@ fn every_paper_robot_at_ideal_joints_matches_matrix_chain() {
 
 #[test]
 fn dual_arm_has_two_distinct_end_effectors() {
-    let robot = robots::builtin("dual_arm17").unwrap();
+    let robot = swarmik::model::builtin("dual_arm17").unwrap();
     let names: Vec<&str> = robot
         .end_effectors()
         .iter()
@@ -208,7 +208,7 @@ fn dual_arm_has_two_distinct_end_effectors() {
 fn every_paper_robot_random_joints_match_matrix_chain() {
     let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0002);
     for r in paper_robots() {
-        let robot = robots::builtin(r.name).unwrap();
+        let robot = swarmik::model::builtin(r.name).unwrap();
         for _ in 0..100 {
             let q = random_joints(&robot, &mut rng);
             let poses = robot.fk(&q).unwrap();
@@ -227,8 +227,8 @@ fn det3(r: &Matrix3<f64>) -> f64 {
 #[test]
 fn rotations_are_orthonormal_and_proper() {
     let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0003);
-    for name in robots::builtin_names() {
-        let robot = robots::builtin(name).unwrap();
+    for name in swarmik::model::builtin_names() {
+        let robot = swarmik::model::builtin(name).unwrap();
         for _ in 0..200 {
             let q = random_joints(&robot, &mut rng);
             for f in robot.fk(&q).unwrap() {
@@ -333,7 +333,7 @@ fn modified_dh_matches_craig_matrix_chain() {
 /// followed by the tool `Tx(a_n)·Rx(α_n)`. Checked through robot files, in degrees.
 #[test]
 fn modified_file_with_shifted_rows_equals_standard_robot() {
-    let standard = robots::builtin("articulated6_big").unwrap();
+    let standard = swarmik::model::builtin("articulated6_big").unwrap();
     let r = &paper_robots()[3];
     assert_eq!(r.name, "articulated6_big");
     let rows: Vec<Row> = r.rows().copied().collect();
@@ -451,7 +451,7 @@ fn general_fixed_transforms_match_matrix_product() {
 
 #[test]
 fn quarter_turn_twists_are_exact_and_others_are_not_rounded() {
-    let robot = robots::builtin("articulated3").unwrap();
+    let robot = swarmik::model::builtin("articulated3").unwrap();
     match robot.segments()[0].post {
         FixedTransform::TransXRotX { a, ca, sa } => assert_eq!((a, ca, sa), (70.0, 0.0, -1.0)),
         other => panic!("unexpected link {other:?}"),
@@ -558,12 +558,13 @@ fn batch_fk_matches_single_fk_on_general_links_base_and_tool() {
     // URDF robots: general origins, arbitrary axes, fixed joints.
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/urdf/");
     for (file, tip) in [("ur5.urdf", "tool0"), ("panda7.urdf", "flange")] {
-        let robot = swarmik::urdf::from_file(format!("{dir}{file}"), "base_link", &[tip]).unwrap();
+        let robot =
+            swarmik::model::urdf::from_file(format!("{dir}{file}"), "base_link", &[tip]).unwrap();
         assert_batch_matches_single(&robot, &mut rng, 11);
     }
     // The paper robots (trees and prismatic joints included).
-    for name in swarmik::robots::builtin_names() {
-        let robot = swarmik::robots::builtin(name).unwrap();
+    for name in swarmik::model::builtin_names() {
+        let robot = swarmik::model::builtin(name).unwrap();
         assert_batch_matches_single(&robot, &mut rng, 6);
     }
 }

@@ -15,8 +15,9 @@ use kinematics_common::random_joints;
 use nalgebra::{DMatrix, Matrix3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use swarmik::kinematics::{FkWorkspace, JointKind};
-use swarmik::robots;
+use swarmik::kinematics::FkWorkspace;
+use swarmik::model;
+use swarmik::model::JointKind;
 use swarmik::{Frame, Robot};
 
 /// Central-difference Jacobian, same layout as `Robot::jacobian`.
@@ -55,7 +56,7 @@ fn fd_jacobian(robot: &Robot, q: &[f64]) -> DMatrix<f64> {
 }
 
 fn check_robot(name: &str, samples: usize, seed: u64) {
-    let robot = robots::builtin(name).unwrap();
+    let robot = model::builtin(name).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut qs = vec![robot.ideal_joints().unwrap().to_vec(), robot.middle()];
     for _ in 0..samples {
@@ -125,7 +126,7 @@ fn jacobian_dual_arm17() {
 
 #[test]
 fn jacobian_into_reuses_buffers_and_writes_poses() {
-    let robot = robots::builtin("dual_arm17").unwrap();
+    let robot = model::builtin("dual_arm17").unwrap();
     let mut ws = FkWorkspace::new(&robot);
     let mut poses = vec![Frame::IDENTITY; 2];
     let mut jac = DMatrix::from_element(12, 17, f64::NAN);
@@ -140,8 +141,8 @@ fn jacobian_into_reuses_buffers_and_writes_poses() {
 
 #[test]
 fn stanford6_jacobian_is_rank_5() {
-    // The spec (§1): the Stanford arm as printed is degenerate everywhere.
-    let robot = robots::builtin("stanford6").unwrap();
+    // The paper's Table 5 (docs/kinematics.md): the Stanford arm as printed is degenerate everywhere.
+    let robot = model::builtin("stanford6").unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(8);
     for _ in 0..50 {
         let q = random_joints(&robot, &mut rng);

@@ -12,7 +12,7 @@ mod kinematics_common;
 use kinematics_common::*;
 use proptest::prelude::*;
 use swarmik::kinematics::{BatchFk, FkWorkspace, LANES};
-use swarmik::robots;
+use swarmik::model;
 use swarmik::Frame;
 
 /// Maps unit-interval draws onto the joint box of robot `r`.
@@ -36,7 +36,7 @@ proptest! {
     #[test]
     fn fk_equals_matrix_chain((ri, u) in robot_and_unit()) {
         let r = &paper_robots()[ri];
-        let robot = robots::builtin(r.name).unwrap();
+        let robot = model::builtin(r.name).unwrap();
         let q = scale(&robot, &u[..robot.dof()]);
         let poses = robot.fk(&q).unwrap();
         for (name, m) in r.fk(&q) {
@@ -48,7 +48,7 @@ proptest! {
 
     #[test]
     fn rotations_stay_orthonormal((ri, u) in robot_and_unit()) {
-        let robot = robots::builtin(paper_robots()[ri].name).unwrap();
+        let robot = model::builtin(paper_robots()[ri].name).unwrap();
         let q = scale(&robot, &u[..robot.dof()]);
         for f in robot.fk(&q).unwrap() {
             let r = f.rotation_matrix();
@@ -65,7 +65,7 @@ proptest! {
         seed in any::<u64>(),
     ) {
         use rand::SeedableRng;
-        let robot = robots::builtin(paper_robots()[ri].name).unwrap();
+        let robot = model::builtin(paper_robots()[ri].name).unwrap();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let dof = robot.dof();
         let ne = robot.end_effectors().len();
@@ -92,7 +92,7 @@ proptest! {
 #[test]
 fn batch_fk_reuse_across_sizes_and_robots_does_not_leak_state() {
     // One BatchFk evaluated on n = 5 then n = 2: the second result must not depend on the first.
-    let robot = robots::builtin("articulated6_big").unwrap();
+    let robot = model::builtin("articulated6_big").unwrap();
     let mut batch = BatchFk::new(&robot);
     let q5: Vec<f64> = (0..30).map(|i| 0.05 * i as f64 - 0.7).collect();
     let mut out5 = vec![Frame::IDENTITY; 5];

@@ -9,8 +9,9 @@
 
 use rayon::prelude::*;
 use swarmik::goal::Goal;
-use swarmik::objective::{PoseObjective, Tolerances, DEFAULT_LAMBDA_M_PER_RAD};
+use swarmik::ik::objective::{PoseObjective, DEFAULT_LAMBDA_M_PER_RAD};
 use swarmik::pso::{NoObserver, NoPolish, Objective, Swarm, SwarmConfig};
+use swarmik::Tolerances;
 
 const SEEDS: u64 = 30;
 const MASTER: u64 = 2020;
@@ -25,7 +26,7 @@ struct Run {
 
 /// The 30 runs on `name`'s ideal target, in seed order.
 fn runs(name: &str) -> Vec<Run> {
-    let robot = swarmik::robots::builtin(name).expect("built-in robot");
+    let robot = swarmik::model::builtin(name).expect("built-in robot");
     let q = robot
         .ideal_joints()
         .expect("built-in robots have ideal joints")

@@ -100,10 +100,10 @@ fn iterations_do_not_allocate() {
     // The IK objective (batch FK + pose-error fitness + goal check) on a serial arm and the
     // tree, with MuPSO: the same holds.
     for name in ["articulated6_big", "dual_arm17"] {
-        let robot = swarmik::robots::builtin(name).expect("built-in");
+        let robot = swarmik::model::builtin(name).expect("built-in");
         let goal = swarmik::goal::Goal::from_fk(&robot, robot.ideal_joints().expect("ideal"))
             .expect("goal");
-        let obj = swarmik::objective::PoseObjective::new(&robot, goal, 0.1, Default::default())
+        let obj = swarmik::ik::objective::PoseObjective::new(&robot, goal, 0.1, Default::default())
             .expect("objective");
         let short = SwarmConfig {
             iterations: 10,

@@ -1,4 +1,4 @@
-//! MuPSO (spec §5): stagnation detection, and rescue of a swarm that plain PSO lets stagnate.
+//! MuPSO (docs/swarm.md, MuPSO): stagnation detection, and rescue of a swarm that plain PSO lets stagnate.
 
 use swarmik::pso::{
     FnObjective, IterationState, MutationConfig, NoObserver, NoPolish, Objective, Observer,

@@ -1,4 +1,4 @@
-//! Every schedule's (w, c1, c2) at τ = 0, ½, 1 against the spec §4 formulas written out here,
+//! Every schedule's (w, c1, c2) at τ = 0, ½, 1 against the docs/swarm.md (schedules) formulas written out here,
 //! and the preset table.
 
 use swarmik::pso::{

@@ -5,10 +5,8 @@ use rand_chacha::ChaCha8Rng;
 use std::time::Duration;
 use swarmik::goal::{EeTarget, Goal};
 use swarmik::kinematics::pose_errors;
-use swarmik::refine::{
-    refine, solve_lm, LmBudget, LmStop, RefineConfig, RefineStop, RefineWorkspace,
-};
-use swarmik::robots::builtin;
+use swarmik::lm::{refine, solve_lm, LmBudget, LmStop, RefineConfig, RefineStop, RefineWorkspace};
+use swarmik::model::builtin;
 use swarmik::{Error, Robot};
 
 type R = Result<(), Box<dyn std::error::Error>>;
@@ -35,13 +33,16 @@ fn fk_errors(robot: &Robot, goal: &Goal, q: &[f64]) -> Result<(f64, f64), Error>
 #[test]
 fn converges_from_near_a_solution_in_few_iterations() -> R {
     let robot = builtin("articulated6_big")?;
+    // 1e-10 mm (the robot's unit) = 1e-13 m.
     let cfg = RefineConfig {
-        position_tolerance: Some(1e-10),
-        orientation_tolerance: 1e-12,
         polish_steps: 0,
         ..Default::default()
     }
-    .check()?;
+    .check()?
+    .with_tolerances(swarmik::Tolerances {
+        position_m: 1e-13,
+        orientation_rad: 1e-12,
+    })?;
     let mut ws = RefineWorkspace::new(&robot);
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut total_iterations = 0;
@@ -245,7 +246,7 @@ fn unreachable_target_gives_best_effort_inside_limits() -> R {
 fn limits_are_always_respected() -> R {
     let mut rng = ChaCha8Rng::seed_from_u64(8);
     let cfg = RefineConfig::default().check()?;
-    for name in swarmik::robots::builtin_names() {
+    for name in swarmik::model::builtin_names() {
         let robot = builtin(name)?;
         let mut ws = RefineWorkspace::new(&robot);
         for _ in 0..20 {

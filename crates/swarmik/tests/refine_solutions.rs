@@ -1,13 +1,13 @@
 //! Distinct solutions and the nearest solution.
 
 use swarmik::goal::Goal;
-use swarmik::kinematics::pose_errors;
-use swarmik::refine::RefineConfig;
-use swarmik::robots::{builtin, RobotFile, BUILTIN};
-use swarmik::solutions::{
+use swarmik::ik::solutions::{
     find_solutions, normalised_distance, same_solution, solve_near, SolutionSet, SolutionsConfig,
     SolutionsStop,
 };
+use swarmik::kinematics::pose_errors;
+use swarmik::lm::RefineConfig;
+use swarmik::model::{builtin, RobotFile, BUILTIN};
 use swarmik::Robot;
 
 type R = Result<(), Box<dyn std::error::Error>>;

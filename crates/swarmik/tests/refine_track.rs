@@ -1,9 +1,9 @@
 //! Trajectories with warm starts and branch continuity.
 
 use swarmik::goal::Goal;
-use swarmik::refine::RefineConfig;
-use swarmik::robots::builtin;
-use swarmik::track::{track, TrackConfig};
+use swarmik::ik::track::{track, TrackConfig};
+use swarmik::lm::RefineConfig;
+use swarmik::model::builtin;
 
 type R = Result<(), Box<dyn std::error::Error>>;
 
@@ -66,7 +66,7 @@ fn jumps_and_failures_are_flagged() -> R {
         Goal::from_fk(&robot, &qb)?,
     ];
     let tcfg = TrackConfig {
-        fallback: swarmik::refine::LmBudget {
+        fallback: swarmik::lm::LmBudget {
             max_attempts: 20,
             time_limit: None,
         },

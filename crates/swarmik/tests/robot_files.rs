@@ -6,8 +6,8 @@
 // Tests panic on failure by design.
 #![allow(clippy::unwrap_used)]
 
-use swarmik::kinematics::{EndEffectorSpec, Joint, JointKind, LengthUnit, Motion, Segment};
-use swarmik::robots::{self, RobotFile, BUILTIN};
+use swarmik::model::{EndEffectorSpec, Joint, JointKind, LengthUnit, Motion, Segment};
+use swarmik::model::{RobotFile, BUILTIN};
 use swarmik::{Error, Frame, Robot};
 
 fn parse_build(text: &str) -> swarmik::Result<Robot> {
@@ -136,31 +136,31 @@ fn defaults_apply_when_fields_are_left_out() {
 #[test]
 fn unknown_robot_lists_the_known_ones() {
     for e in [
-        robots::builtin("puma560").unwrap_err(),
-        robots::load("puma560").unwrap_err(),
+        swarmik::model::builtin("puma560").unwrap_err(),
+        swarmik::model::load("puma560").unwrap_err(),
     ] {
         assert!(matches!(e, Error::UnknownRobot { .. }), "{e:?}");
         let msg = e.to_string();
         assert_mentions(&msg, &["puma560"]);
-        assert_mentions(&msg, &robots::builtin_names());
+        assert_mentions(&msg, &swarmik::model::builtin_names());
     }
 }
 
 #[test]
 fn missing_file_is_an_io_error_naming_the_path() {
-    let e = robots::load("no/such/robot.toml").unwrap_err();
+    let e = swarmik::model::load("no/such/robot.toml").unwrap_err();
     assert!(matches!(e, Error::Io { .. }), "{e:?}");
     assert_mentions(&e.to_string(), &["no/such/robot.toml"]);
 }
 
 #[test]
 fn wrong_joint_count_is_rejected() {
-    let robot = robots::builtin("articulated3").unwrap();
+    let robot = swarmik::model::builtin("articulated3").unwrap();
     for q in [vec![], vec![0.0; 2], vec![0.0; 4]] {
         for e in [
             robot.fk(&q).unwrap_err(),
             robot.jacobian(&q).unwrap_err(),
-            robot.check_joints(&q, false).unwrap_err(),
+            robot.check_joints(&q).unwrap_err(),
         ] {
             assert!(matches!(e, Error::JointCount { expected: 3, .. }), "{e:?}");
             assert_mentions(&e.to_string(), &["expected 3", &format!("got {}", q.len())]);
@@ -170,7 +170,7 @@ fn wrong_joint_count_is_rejected() {
 
 #[test]
 fn non_finite_joints_are_rejected() {
-    let robot = robots::builtin("articulated6_big").unwrap();
+    let robot = swarmik::model::builtin("articulated6_big").unwrap();
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let mut q = vec![0.1; 6];
         q[4] = bad;
@@ -183,24 +183,24 @@ fn non_finite_joints_are_rejected() {
 
 #[test]
 fn joints_outside_limits_are_rejected_when_checked() {
-    let robot = robots::builtin("scara4").unwrap();
+    let robot = swarmik::model::builtin("scara4").unwrap();
     let mut q = robot.ideal_joints().unwrap().to_vec();
-    robot.check_joints(&q, false).unwrap();
+    robot.check_joints(&q).unwrap();
     q[0] = 301.0;
-    let e = robot.check_joints(&q, false).unwrap_err();
+    let e = robot.check_joints(&q).unwrap_err();
     assert!(matches!(e, Error::OutsideLimits { index: 0, .. }), "{e:?}");
     assert_mentions(&e.to_string(), &["j1", "301", "outside its limits", "300"]);
-    assert!(robot.check_joints(&q, true).is_ok());
+    assert!(robot.check_joints_ignoring_limits(&q).is_ok());
     assert!(!robot.within_limits(&q));
     q[0] = 300.0;
     q[2] = -1.6;
-    let e = robot.check_joints(&q, false).unwrap_err();
+    let e = robot.check_joints(&q).unwrap_err();
     assert!(matches!(e, Error::OutsideLimits { index: 2, .. }), "{e:?}");
     // Just inside the limits is fine; just outside (beyond round-off) is not.
     q[2] = -std::f64::consts::FRAC_PI_2;
-    assert!(robot.check_joints(&q, false).is_ok());
+    assert!(robot.check_joints(&q).is_ok());
     q[2] = -std::f64::consts::FRAC_PI_2 - 1e-9;
-    assert!(robot.check_joints(&q, false).is_err());
+    assert!(robot.check_joints(&q).is_err());
 }
 
 #[test]

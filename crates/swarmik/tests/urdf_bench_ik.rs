@@ -15,7 +15,7 @@ fn urdf_robot(name: &str, tips: &[&str]) -> Robot {
         "{}/../../robots/urdf/{name}.urdf",
         env!("CARGO_MANIFEST_DIR")
     );
-    swarmik::urdf::from_file(path, "base_link", tips).expect("URDF loads")
+    swarmik::model::urdf::from_file(path, "base_link", tips).expect("URDF loads")
 }
 
 fn cfg(samples: usize) -> BenchIkConfig {
@@ -111,7 +111,7 @@ fn the_check_is_independent_of_the_solver() {
 
 #[test]
 fn position_tolerance_is_in_metres_for_mm_robots() {
-    let dh = swarmik::robots::builtin("articulated6_big").expect("builtin");
+    let dh = swarmik::model::builtin("articulated6_big").expect("builtin");
     let case = &make_cases(&dh, 1, 5)[0];
     let mut target = case.targets[0];
     target.p[0] += 0.005; // 0.005 mm = 5 µm
@@ -206,7 +206,7 @@ fn targets_file_round_trips() {
     assert!(read_cases_jsonl(&r, "{not json").is_err());
 
     // A mm robot is written in metres.
-    let dh = swarmik::robots::builtin("scara4").expect("builtin");
+    let dh = swarmik::model::builtin("scara4").expect("builtin");
     let cases = make_cases(&dh, 3, 2);
     let mut buf = Vec::new();
     write_cases_jsonl(&dh, &cases, &mut buf).expect("writes");

@@ -4,10 +4,10 @@
 use nalgebra::DMatrix;
 use proptest::prelude::*;
 use std::f64::consts::FRAC_PI_2;
-use swarmik::kinematics::{
+use swarmik::model::urdf;
+use swarmik::model::{
     EndEffectorSpec, FixedTransform, Frame, Joint, JointKind, LengthUnit, Motion, Robot, Segment,
 };
-use swarmik::urdf;
 
 const MM: f64 = 1e-3;
 
@@ -20,7 +20,7 @@ fn urdf_path(name: &str) -> String {
 
 /// The URDF robot for a built-in DH robot, with tips = the DH end-effector names.
 fn pair(name: &str) -> (Robot, Robot) {
-    let dh = swarmik::robots::builtin(name).expect("built-in robot");
+    let dh = swarmik::model::builtin(name).expect("built-in robot");
     let tips: Vec<String> = dh.end_effectors().iter().map(|e| e.name.clone()).collect();
     let tips: Vec<&str> = tips.iter().map(String::as_str).collect();
     let u = urdf::from_file(urdf_path(name), "base_link", &tips).expect("URDF loads");
@@ -102,7 +102,7 @@ proptest! {
 
     #[test]
     fn paper_robots_match_their_dh_models(t in prop::collection::vec(0.0f64..=1.0, 17)) {
-        for name in swarmik::robots::builtin_names() {
+        for name in swarmik::model::builtin_names() {
             check_robot(name, &t)?;
         }
     }

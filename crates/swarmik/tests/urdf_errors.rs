@@ -1,7 +1,7 @@
 //! Every malformed or unsupported URDF gives `Err(Error::Urdf)` naming the problem; none
 //! panics.
 
-use swarmik::urdf;
+use swarmik::model::urdf;
 use swarmik::Error;
 
 const LIMIT: &str = r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#;

@@ -4,8 +4,8 @@
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use proptest::prelude::*;
-use swarmik::kinematics::Motion;
-use swarmik::urdf;
+use swarmik::model::urdf;
+use swarmik::model::Motion;
 
 #[derive(Debug, Clone)]
 struct J {

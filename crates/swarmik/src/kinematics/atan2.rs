@@ -1,6 +1,6 @@
 //! A portable, branch-free `atan2` for the orientation error.
 //!
-//! The orientation error (`pose_error.rs`, spec §2) is the angle `atan2(sin, cos)` of the
+//! The orientation error (`pose_error.rs`, docs/kinematics.md (pose error)) is the angle `atan2(sin, cos)` of the
 //! rotation between a pose and its target, and the swarm computes it once per end-effector
 //! per evaluation. The platform `libm`'s `atan2` is a call per lane, and its last bit
 //! depends on the platform (glibc alone picks a different variant on CPUs with and without

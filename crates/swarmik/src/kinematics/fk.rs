@@ -3,10 +3,10 @@
 // Lane loops index several arrays in step, which is what the vectoriser needs to see.
 #![allow(clippy::needless_range_loop)]
 
-use super::frame::Frame;
-use super::robot::{FixedTransform, Motion, Robot};
 use super::sincos::sin_cos_lanes;
 use crate::error::Result;
+use crate::model::Frame;
+use crate::model::{FixedTransform, Motion, Robot};
 use nalgebra::DMatrix;
 
 #[cfg(target_arch = "x86_64")]
@@ -24,7 +24,7 @@ impl Robot {
     ///
     /// Checks the length and finiteness of `q`, not the limits (see [`Robot::check_joints`]).
     pub fn fk(&self, q: &[f64]) -> Result<Vec<Frame>> {
-        self.check_joints(q, true)?;
+        self.check_joints_ignoring_limits(q)?;
         let mut ws = FkWorkspace::new(self);
         let mut out = vec![Frame::IDENTITY; self.end_effectors().len()];
         self.fk_into(q, &mut ws, &mut out);
@@ -73,7 +73,7 @@ impl Robot {
     /// velocity (rad per joint unit), both in the base frame. Columns follow the joint order;
     /// joints that do not move an end-effector have zero columns in its rows.
     pub fn jacobian(&self, q: &[f64]) -> Result<DMatrix<f64>> {
-        self.check_joints(q, true)?;
+        self.check_joints_ignoring_limits(q)?;
         let mut ws = FkWorkspace::new(self);
         let mut poses = vec![Frame::IDENTITY; self.end_effectors().len()];
         let mut jac = DMatrix::zeros(6 * poses.len(), self.dof());
@@ -583,7 +583,7 @@ impl BatchFk {
         for (i, s) in segs.iter().enumerate() {
             match s.motion {
                 Motion::Fixed => {}
-                Motion::Revolute(j) => revolute.push((i, j, s.theta)),
+                Motion::Revolute(j) => revolute.push((i, j, s.theta())),
                 Motion::Prismatic(j) => prismatic.push((i, j, s.d)),
             }
         }
@@ -1039,7 +1039,7 @@ fn chain(steps: &[Step], joints: &[JointLanes], base: &PoseLanes, frames: &mut [
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robots;
+    use crate::model;
 
     /// The dispatched path (AVX-512 and AVX2 where the CPU has them), the AVX2-only path and
     /// the portable path give the same bits on every built-in robot and the shipped URDF
@@ -1050,12 +1050,12 @@ mod tests {
             eprintln!("this CPU has no AVX2: only the portable path runs");
         }
         let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/urdf/");
-        let mut all: Vec<(String, Robot)> = robots::builtin_names()
+        let mut all: Vec<(String, Robot)> = model::builtin_names()
             .into_iter()
-            .map(|n| (n.to_string(), robots::builtin(n).expect("built-in robot")))
+            .map(|n| (n.to_string(), model::builtin(n).expect("built-in robot")))
             .collect();
         for (file, tip) in [("ur5.urdf", "tool0"), ("panda7.urdf", "flange")] {
-            let robot = crate::urdf::from_file(format!("{dir}{file}"), "base_link", &[tip])
+            let robot = crate::model::urdf::from_file(format!("{dir}{file}"), "base_link", &[tip])
                 .expect("shipped URDF");
             all.push((file.to_string(), robot));
         }

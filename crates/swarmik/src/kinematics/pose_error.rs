@@ -1,4 +1,4 @@
-//! Pose error: the quantity every solver minimises (spec §2).
+//! Pose error: the quantity every solver minimises (docs/kinematics.md, pose error).
 //!
 //! * position error `e_p = ‖p(q) − p*‖₂` (robot length unit);
 //! * orientation error `e_R = angle(R*ᵀ R(q)) ∈ [0, π]` (rad), computed as
@@ -7,7 +7,7 @@
 //!   own (`atan2.rs`), so the error has the same bits on every platform;
 //! * fitness `f = Σ_ee w_p·e_p + λ·e_R` with λ in length per radian.
 
-use super::frame::Frame;
+use crate::model::Frame;
 
 with_fma! {
     /// Position and orientation error of one pose against a target.

@@ -1,11 +1,13 @@
-//! Swarm configuration: plain data, checked once into a [`ValidSwarmConfig`] (spec §3).
+//! Swarm configuration: plain data, checked once into a [`ValidSwarmConfig`] (docs/swarm.md).
 
 use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
 
+use super::check::nonneg;
 use super::mutation::MutationConfig;
-use super::schedule::{nonneg, preset, Schedule};
+use super::preset::SwarmPreset;
+use super::schedule::Schedule;
 use crate::error::{Error, Result};
 
 fn default_penalty() -> f64 {
@@ -101,12 +103,17 @@ impl Default for SwarmConfig {
 
 impl SwarmConfig {
     /// This configuration with the schedule and mutation of the preset `name`
-    /// (see [`super::schedule::preset_names`]).
-    pub fn with_preset(mut self, name: &str) -> Result<Self> {
-        let p = preset(name)?;
+    /// (see [`super::preset_names`]).
+    pub fn with_preset(self, name: &str) -> Result<Self> {
+        Ok(self.with_swarm_preset(name.parse()?))
+    }
+
+    /// This configuration with the schedule and mutation of `preset`.
+    pub fn with_swarm_preset(mut self, preset: SwarmPreset) -> Self {
+        let p = preset.preset();
         self.schedule = p.schedule;
         self.mutation = p.mutation;
-        Ok(self)
+        self
     }
 
     /// The wall-time budget as a `Duration`.

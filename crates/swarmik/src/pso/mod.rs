@@ -18,11 +18,13 @@
 //! # Ok::<(), swarmik::Error>(())
 //! ```
 
+mod check;
 pub mod config;
 pub mod mutation;
 pub mod objective;
 pub mod observer;
 pub mod polish;
+pub mod preset;
 pub mod schedule;
 pub mod swarm;
 mod words;
@@ -32,8 +34,6 @@ pub use mutation::{MutationConfig, StagnationDetector};
 pub use objective::{FnObjective, Objective};
 pub use observer::{CurveRecorder, IterationState, NoObserver, Observer};
 pub use polish::{NoPolish, Polish};
-pub use schedule::{
-    constriction_factor, preset, preset_names, preset_with_range, CoefficientLaw, InertiaLaw,
-    MldiwVariant, Preset, Schedule,
-};
+pub use preset::{preset, preset_names, preset_with_range, Preset, RangedPreset, SwarmPreset};
+pub use schedule::{constriction_factor, CoefficientLaw, InertiaLaw, MldiwVariant, Schedule};
 pub use swarm::{check_box, run_simple, StopReason, Swarm, SwarmOutcome};

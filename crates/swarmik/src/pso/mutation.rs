@@ -1,4 +1,4 @@
-//! MuPSO: stagnation detection and the mutation step (spec §5, OURS reconstruction; the rule
+//! MuPSO: stagnation detection and the mutation step (docs/swarm.md (MuPSO), OURS reconstruction; the rule
 //! is in the paper's ref. \[1\], not in our copy).
 //!
 //! 1. Stagnation: the global best improved by less than `min_relative_improvement` (relative)
@@ -13,10 +13,10 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::schedule::nonneg;
+use super::check::nonneg;
 use crate::error::{Error, Result};
 
-/// Every constant of the MuPSO rule (spec §5).
+/// Every constant of the MuPSO rule (docs/swarm.md, MuPSO).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MutationConfig {

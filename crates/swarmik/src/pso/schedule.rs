@@ -1,11 +1,11 @@
-//! Parameter schedules `(w, c1, c2)` as functions of the normalised time `τ = t/T` (spec §4),
+//! Parameter schedules `(w, c1, c2)` as functions of the normalised time `τ = t/T` (docs/swarm.md, schedules),
 //! and the named presets of the paper (`spso`, `pso1`…`pso13`, `mupso`, …).
 //!
 //! Formulas, sources (LIT / PAPER / OURS) and the preset table are in `docs/swarm.md`.
 
 use serde::{Deserialize, Serialize};
 
-use super::mutation::MutationConfig;
+use super::check::{nonneg, positive};
 use crate::error::{Error, Result};
 
 /// Start of the inertia range the paper uses for every adaptive variant of Table 15 (PAPER).
@@ -32,7 +32,7 @@ pub fn constriction_factor(phi: f64) -> Option<f64> {
 }
 
 /// The five multi-stage linearly decreasing inertia laws (OURS reconstruction of Xin, Chen &
-/// Hai 2009; spec §4). Each is a list of knots `(τ, s)` with `w = w_end + s·(w_start − w_end)`.
+/// Hai 2009; docs/swarm.md (schedules)). Each is a list of knots `(τ, s)` with `w = w_end + s·(w_start − w_end)`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum MldiwVariant {
@@ -49,6 +49,21 @@ pub enum MldiwVariant {
 }
 
 impl MldiwVariant {
+    /// The variant numbered `n` (exactly 1, 2, 3, 4 or 5; anything else is `None`).
+    pub fn from_number(n: f64) -> Option<MldiwVariant> {
+        [
+            MldiwVariant::Mldiw1,
+            MldiwVariant::Mldiw2,
+            MldiwVariant::Mldiw3,
+            MldiwVariant::Mldiw4,
+            MldiwVariant::Mldiw5,
+        ]
+        .into_iter()
+        .zip(1..)
+        .find(|&(_, k)| f64::from(k) == n)
+        .map(|(v, _)| v)
+    }
+
     /// The knots `(τ, s)` of this variant, `τ` increasing from 0 to 1.
     pub fn knots(self) -> &'static [[f64; 2]] {
         const M1: [[f64; 2]; 3] = [[0.0, 1.0], [0.25, 0.4], [1.0, 0.0]];
@@ -94,7 +109,7 @@ fn default_m() -> f64 {
     2.0
 }
 
-/// How the inertia weight `w` varies with `τ = t/T` (spec §4).
+/// How the inertia weight `w` varies with `τ = t/T` (docs/swarm.md, schedules).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
 pub enum InertiaLaw {
@@ -129,7 +144,7 @@ pub enum InertiaLaw {
         #[serde(default = "default_n_w")]
         n_w: f64,
     },
-    /// MLDIW1–5 (OURS knots, spec §4): `w = w_end + s(τ)·(w_start − w_end)`.
+    /// MLDIW1–5 (OURS knots, docs/swarm.md (schedules)): `w = w_end + s(τ)·(w_start − w_end)`.
     Mldiw {
         /// Which of the five knot sets.
         variant: MldiwVariant,
@@ -424,136 +439,4 @@ impl Schedule {
         self.inertia.check()?;
         self.coefficients.check()
     }
-}
-
-pub(crate) fn nonneg(field: &str, v: f64) -> Result<()> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::InvalidConfig(format!(
-            "{field} must be finite and >= 0, got {v}"
-        )))
-    }
-}
-
-pub(crate) fn positive(field: &str, v: f64) -> Result<()> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::InvalidConfig(format!(
-            "{field} must be finite and > 0, got {v}"
-        )))
-    }
-}
-
-/// A named algorithm: a schedule and, for the mutating variants, a mutation configuration.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Preset {
-    /// The parameter schedule.
-    pub schedule: Schedule,
-    /// `Some` for MuPSO-style variants.
-    pub mutation: Option<MutationConfig>,
-}
-
-/// Base names of the presets whose inertia range can be changed (all but SPSO/MuPSO).
-const RANGED: [&str; 18] = [
-    "pso1", "pso2", "pso3", "pso4", "pso5", "pso6", "pso7", "pso8", "pso9", "pso10", "pso11",
-    "pso12", "pso13", "ldiw", "nldiw", "mldiw", "mu-mldiw", "mu-nldiw",
-];
-
-/// Suffix selecting the literature inertia range 0.9 → 0.4 instead of the paper's 2.1 → 0.6.
-pub const LIT_SUFFIX: &str = "-lit";
-
-/// Every valid preset name: `spso`, `mupso`, the ranged presets (paper range) and the same
-/// with the `-lit` suffix (literature range).
-pub fn preset_names() -> Vec<String> {
-    let mut names = vec!["spso".to_string(), "mupso".to_string()];
-    names.extend(RANGED.iter().map(|s| s.to_string()));
-    names.extend(RANGED.iter().map(|s| format!("{s}{LIT_SUFFIX}")));
-    names
-}
-
-/// The preset called `name` (case-insensitive). Ranged presets use the paper's `w` range
-/// 2.1 → 0.6, or 0.9 → 0.4 with the `-lit` suffix. Unknown names give
-/// [`Error::InvalidConfig`] listing the valid ones.
-pub fn preset(name: &str) -> Result<Preset> {
-    let lower = name.trim().to_ascii_lowercase();
-    match lower.as_str() {
-        "spso" => {
-            return Ok(Preset {
-                schedule: Schedule::spso(),
-                mutation: None,
-            })
-        }
-        "mupso" => {
-            return Ok(Preset {
-                schedule: Schedule::spso(),
-                mutation: Some(MutationConfig::default()),
-            })
-        }
-        _ => {}
-    }
-    let (base, start, end) = match lower.strip_suffix(LIT_SUFFIX) {
-        Some(base) => (base, LIT_W_START, LIT_W_END),
-        None => (lower.as_str(), PAPER_W_START, PAPER_W_END),
-    };
-    preset_with_range(base, start, end).map_err(|_| unknown(name))
-}
-
-fn unknown(name: &str) -> Error {
-    Error::InvalidConfig(format!(
-        "unknown algorithm `{name}`; valid names are: {}",
-        preset_names().join(", ")
-    ))
-}
-
-/// A ranged preset (a name of [`preset_names`] without the `-lit` suffix, not `spso`/`mupso`)
-/// with its inertia moved to `w_start → w_end`.
-pub fn preset_with_range(name: &str, w_start: f64, w_end: f64) -> Result<Preset> {
-    let lower = name.trim().to_ascii_lowercase();
-    let c = CoefficientLaw::Constant {
-        c1: PAPER_C,
-        c2: PAPER_C,
-    };
-    let ldiw = InertiaLaw::Ldiw { w_start, w_end };
-    let nldiw = |n: f64| InertiaLaw::Nldiw { w_start, w_end, n };
-    let eq15 = InertiaLaw::Eq15 {
-        w_start,
-        w_end,
-        n_w: 3.0,
-    };
-    let mldiw = |variant| InertiaLaw::Mldiw {
-        variant,
-        w_start,
-        w_end,
-    };
-    // PSO4: Eq. 16 only, "not adaptive": c1 = c2 = 2.24 (OURS reading).
-    let eq16 = CoefficientLaw::Constant { c1: 2.24, c2: 2.24 };
-    let e1617 = CoefficientLaw::eqs16_17();
-    let (inertia, coefficients, mutated) = match lower.as_str() {
-        "pso1" | "ldiw" => (ldiw, c, false),
-        "pso2" => (nldiw(1.2), c, false),
-        "pso3" | "nldiw" => (nldiw(3.0), c, false),
-        "mu-nldiw" => (nldiw(3.0), c, true),
-        "pso4" => (eq15, eq16, false),
-        "pso5" => (mldiw(MldiwVariant::Mldiw5), c, false),
-        "pso6" | "mldiw" => (mldiw(MldiwVariant::Mldiw3), c, false),
-        "mu-mldiw" => (mldiw(MldiwVariant::Mldiw3), c, true),
-        "pso7" => (ldiw, CoefficientLaw::tvac(), false),
-        "pso8" => (ldiw, e1617, false),
-        "pso9" => (nldiw(1.2), e1617, false),
-        "pso10" => (nldiw(3.0), e1617, false),
-        "pso11" => (eq15, e1617, false),
-        "pso12" => (mldiw(MldiwVariant::Mldiw5), e1617, false),
-        "pso13" => (mldiw(MldiwVariant::Mldiw3), e1617, false),
-        _ => return Err(unknown(name)),
-    };
-    Ok(Preset {
-        schedule: Schedule {
-            inertia,
-            coefficients,
-        },
-        mutation: mutated.then(MutationConfig::default),
-    })
 }

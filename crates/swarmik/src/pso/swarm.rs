@@ -1,4 +1,4 @@
-//! The swarm loop (spec §3): global-best topology, synchronous update, per-dimension random
+//! The swarm loop (docs/swarm.md): global-best topology, synchronous update, per-dimension random
 //! coefficients, velocity clamp, boundary handling, optional MuPSO mutation and polish hook.
 //!
 //! One run is single-threaded and draws every random number from one `ChaCha8Rng` seeded with
@@ -21,22 +21,7 @@ use super::words::RunRng;
 use crate::aligned::Aligned;
 use crate::error::{Error, Result};
 
-/// Why a run stopped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StopReason {
-    /// `Objective::goal_reached` held for the best point (and `stop_on_goal` was set, or the
-    /// final polish reached it).
-    GoalReached,
-    /// The best fitness fell to `target_fitness`.
-    TargetFitness,
-    /// `T` iterations ran.
-    MaxIterations,
-    /// Another iteration would have exceeded `max_evaluations`.
-    MaxEvaluations,
-    /// `max_time_ms` elapsed.
-    Timeout,
-}
+pub use crate::stop::StopReason;
 
 /// The result of one run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -526,7 +511,7 @@ impl<'a, O: Objective> Run<'a, O> {
         }
     }
 
-    /// MuPSO step 2 and 3 (spec §5).
+    /// MuPSO step 2 and 3 (docs/swarm.md, MuPSO).
     fn mutate(&mut self, m: &MutationConfig, tau: f64) {
         let (n, d) = (self.n, self.d);
         // Worst particles by personal best; ties broken by index, so the order is unique.

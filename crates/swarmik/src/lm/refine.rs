@@ -1,204 +1,19 @@
-//! Damped least squares (Levenberg–Marquardt) refinement of a joint vector, and LM with seeded
-//! random restarts.
-//!
-//! [`refine`] polishes one joint vector in place: it minimises the weighted residual
-//! `F(q) = ½ Σ_i (s_i e_i(q))²`, where `e` stacks, per end-effector, the position difference
-//! `p* − p(q)` (robot unit) and the rotation vector `ω` with `R* = exp([ω]×)·R(q)` (rad), and
-//! `s_i` are the row weights (position 1, orientation λ in length per rad, per-axis tolerances
-//! and position-only goals rescale or zero rows). Each iteration solves
-//!
-//! ```text
-//! (JᵀSJ + μ·D) δ = JᵀS e          J: geometric Jacobian, S = diag(s²), D = Marquardt scaling
-//! ```
-//!
-//! by an in-place Cholesky factorisation (for robots with more joints than residual rows, such
-//! as the dual arm, through the equivalent `rows×rows` system `(J W Jᵀ + μI) y = r`,
-//! `δ = W Jᵀ y`, `W = D⁻¹`), projects `q + δ` onto the joint box, and adapts `μ`
-//! with Nielsen's gain-ratio rule. On such redundant robots the joint weights also grow for
-//! joints driven towards a nearby limit, and steps leaving the box are shortened before the
-//! projection. Joints sitting on a limit whose step points outwards are
-//! removed from the system (active set) so that the other joints still move. Nothing is
-//! allocated per iteration: everything lives in a [`RefineWorkspace`].
-//!
-//! [`solve_lm`] runs [`refine`] from `q0` (or the middle of the limits), then from uniform
-//! random joint vectors drawn from a `ChaCha8Rng` seeded with `seed`, until a run converges or
-//! the [`LmBudget`] is spent. See `docs/refinement.md` for the details and the reasoning.
-//!
-//! ```
-//! use swarmik::goal::Goal;
-//! use swarmik::refine::{refine, solve_lm, LmBudget, RefineConfig, RefineWorkspace};
-//!
-//! let robot = swarmik::robots::builtin("articulated6_big")?;
-//! let goal = Goal::from_fk(&robot, &[0.3, 0.2, -0.5, 0.4, 0.6, 0.1])?;
-//! let cfg = RefineConfig::default().check()?;
-//!
-//! // Polish one joint vector in place (e.g. a swarm particle).
-//! let mut ws = RefineWorkspace::new(&robot);
-//! let mut q = vec![0.32, 0.18, -0.52, 0.41, 0.58, 0.12];
-//! let out = refine(&robot, &goal, &mut q, &cfg, &mut ws)?;
-//! assert!(out.converged && out.position_error[0] < 1e-3);
-//!
-//! // Or solve from scratch with seeded random restarts.
-//! let report = solve_lm(&robot, &goal, None, &cfg, 42, &LmBudget::default())?;
-//! assert!(report.converged);
-//! # Ok::<(), swarmik::Error>(())
-//! ```
+//! One Levenberg–Marquardt run ([`refine`]): the weighted residual, the damped step (primal or
+//! dual, with the active set), the gain-ratio damping rule and the final FK check.
 
 // The loops below index several parallel arrays by joint or row; iterators would hide that.
 #![allow(clippy::needless_range_loop)]
 
 use crate::error::{Error, Result};
-use crate::goal::{Goal, GoalMode};
-use crate::kinematics::{pose_errors, rotation_error_vector, FkWorkspace, Frame, Robot};
+use crate::goal::{Goal, GoalMode, ResolvedTolerances};
+use crate::kinematics::{pose_errors, rotation_error_vector, FkWorkspace};
+use crate::model::{Frame, Robot};
 use nalgebra::{DMatrix, DVector};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
-/// The default position tolerance: 1 µm, converted to the robot's unit.
-pub const DEFAULT_POSITION_TOLERANCE_METRES: f64 = 1e-6;
-
-/// Settings of [`refine`]. Check them once with [`RefineConfig::check`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct RefineConfig {
-    /// Largest number of LM iterations of one run (each evaluates FK and the Jacobian once).
-    pub max_iterations: usize,
-    /// Position tolerance per end-effector (robot length unit); `None` = 1 µm in the robot's
-    /// unit.
-    pub position_tolerance: Option<f64>,
-    /// Orientation tolerance per end-effector (rad).
-    pub orientation_tolerance: f64,
-    /// Weight λ of the orientation rows (robot length unit per rad); `None` = a quarter of the
-    /// robot's [`Robot::reach`], a lever arm of the robot's size, so that rotation and
-    /// translation errors weigh alike while the search is far from a solution (or, for a robot
-    /// without lengths, position tolerance / orientation tolerance).
-    pub orientation_weight: Option<f64>,
-    /// Initial damping μ₀ (dimensionless: relative to the Marquardt scaling `D`).
-    pub initial_damping: f64,
-    /// Smallest damping μ (keeps the rank-deficient systems of e.g. `stanford6` regular).
-    pub min_damping: f64,
-    /// A run stops ([`RefineStop::DampingLimit`]) when μ grows beyond this.
-    pub max_damping: f64,
-    /// A run stops ([`RefineStop::Stalled`]) when the cost has not fallen below
-    /// `stall_ratio` times its value of `stall_iterations` iterations ago; 0 disables this.
-    pub stall_iterations: usize,
-    /// See `stall_iterations`; in `(0, 1)`.
-    pub stall_ratio: f64,
-    /// Extra iterations after the tolerances are met, each kept only if it lowers the cost,
-    /// to push the error towards machine precision.
-    pub polish_steps: usize,
-    /// Redundant robots (more joints than residual rows) only: weight κ of the joint-limit
-    /// term of the step's joint weights. A joint that the gradient drives towards its nearer
-    /// limit has its weight multiplied by `1 + κ·|∂H/∂q|` with Chan and Dubey's
-    /// `H = Σ (u−l)² / (4 (u−q)(q−l))`, so the redundancy is spent on keeping joints off their
-    /// limits; 0 disables this.
-    pub limit_weight: f64,
-    /// Redundant robots only: a step that leaves the joint box is first shortened towards the
-    /// box, to no less than this fraction of it, then projected; 1 = plain projection.
-    pub min_step_fraction: f64,
-}
-
-impl Default for RefineConfig {
-    fn default() -> Self {
-        RefineConfig {
-            max_iterations: 100,
-            position_tolerance: None,
-            orientation_tolerance: 1e-6,
-            orientation_weight: None,
-            initial_damping: 0.1,
-            min_damping: 1e-10,
-            max_damping: 1e10,
-            stall_iterations: 5,
-            stall_ratio: 0.5,
-            polish_steps: 2,
-            limit_weight: 0.1,
-            min_step_fraction: 0.6,
-        }
-    }
-}
-
-impl RefineConfig {
-    /// Checks every value and returns the validated configuration.
-    pub fn check(&self) -> Result<ValidRefineConfig> {
-        let bad = |m: String| Err(Error::InvalidConfig(format!("refine: {m}")));
-        if self.max_iterations == 0 {
-            return bad("max_iterations must be at least 1".into());
-        }
-        if let Some(t) = self.position_tolerance {
-            if !(t.is_finite() && t > 0.0) {
-                return bad(format!("position_tolerance must be positive, got {t}"));
-            }
-        }
-        let ot = self.orientation_tolerance;
-        if !(ot.is_finite() && ot > 0.0) {
-            return bad(format!("orientation_tolerance must be positive, got {ot}"));
-        }
-        if let Some(w) = self.orientation_weight {
-            if !(w.is_finite() && w >= 0.0) {
-                return bad(format!(
-                    "orientation_weight must be finite and ≥ 0, got {w}"
-                ));
-            }
-        }
-        let (d0, dmin, dmax) = (self.initial_damping, self.min_damping, self.max_damping);
-        if !(dmin.is_finite() && dmin > 0.0 && d0.is_finite() && dmax.is_finite()) {
-            return bad(format!(
-                "damping values must be finite and min_damping positive, got initial {d0}, min {dmin}, max {dmax}"
-            ));
-        }
-        if !(dmin <= d0 && d0 < dmax) {
-            return bad(format!(
-                "need min_damping ≤ initial_damping < max_damping, got {dmin}, {d0}, {dmax}"
-            ));
-        }
-        let kw = self.limit_weight;
-        if !(kw.is_finite() && kw >= 0.0) {
-            return bad(format!("limit_weight must be finite and ≥ 0, got {kw}"));
-        }
-        let sf = self.min_step_fraction;
-        if !(sf > 0.0 && sf <= 1.0) {
-            return bad(format!("min_step_fraction must lie in (0, 1], got {sf}"));
-        }
-        let sr = self.stall_ratio;
-        if !(sr > 0.0 && sr < 1.0) {
-            return bad(format!("stall_ratio must lie in (0, 1), got {sr}"));
-        }
-        Ok(ValidRefineConfig(self.clone()))
-    }
-}
-
-/// A [`RefineConfig`] that passed [`RefineConfig::check`] (the default configuration is
-/// valid).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct ValidRefineConfig(RefineConfig);
-
-impl ValidRefineConfig {
-    /// The checked values.
-    pub fn config(&self) -> &RefineConfig {
-        &self.0
-    }
-
-    /// The position tolerance in `robot`'s unit.
-    pub fn position_tolerance(&self, robot: &Robot) -> f64 {
-        self.0
-            .position_tolerance
-            .unwrap_or_else(|| robot.unit().from_metres(DEFAULT_POSITION_TOLERANCE_METRES))
-    }
-
-    /// The orientation weight λ in `robot`'s length unit per rad.
-    pub fn orientation_weight(&self, robot: &Robot) -> f64 {
-        self.0.orientation_weight.unwrap_or_else(|| {
-            let r = robot.reach();
-            if r.is_finite() && r > 0.0 {
-                0.25 * r
-            } else {
-                self.position_tolerance(robot) / self.0.orientation_tolerance
-            }
-        })
-    }
-}
+use super::config::ValidRefineConfig;
+use super::linalg::{cholesky_in_place, cholesky_solve, dot, spd_solve};
 
 /// Why a [`refine`] run stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -279,8 +94,8 @@ pub struct RefineWorkspace {
     free: Vec<bool>,
     /// `moves[j·n_ee + k]`: joint `j` moves end-effector `k`.
     moves: Vec<bool>,
-    lower: Vec<f64>,
-    upper: Vec<f64>,
+    pub(super) lower: Vec<f64>,
+    pub(super) upper: Vec<f64>,
 }
 
 impl RefineWorkspace {
@@ -352,34 +167,18 @@ impl RefineWorkspace {
     }
 }
 
-/// Tolerances of one problem, resolved against the robot.
-#[derive(Debug, Clone, Copy)]
-struct Tol {
-    pos: f64,
-    ori: f64,
-}
-
 /// Whether the raw residual `e` (6 rows per end-effector) meets every target's tolerances.
-fn within(goal: &Goal, e: &[f64], tol: Tol) -> bool {
+fn within(goal: &Goal, e: &[f64], tol: ResolvedTolerances) -> bool {
     goal.targets.iter().enumerate().all(|(k, t)| {
         let r = &e[6 * k..6 * k + 6];
-        let full = t.mode == GoalMode::FullPose;
-        match &t.axis_tolerance {
-            Some(at) => {
-                (0..3).all(|i| r[i].abs() <= at[i])
-                    && (!full || (3..6).all(|i| r[i].abs() <= at[i]))
-            }
-            None => {
-                let ep = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
-                let eo = (r[3] * r[3] + r[4] * r[4] + r[5] * r[5]).sqrt();
-                ep <= tol.pos && (!full || eo <= tol.ori)
-            }
-        }
+        let ep = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+        let eo = (r[3] * r[3] + r[4] * r[4] + r[5] * r[5]).sqrt();
+        t.is_met(ep, eo, tol, || ([r[0], r[1], r[2]], [r[3], r[4], r[5]]))
     })
 }
 
 /// Row weights `s_i` (see the module documentation).
-fn fill_scale(goal: &Goal, tol: Tol, lambda: f64, scale: &mut [f64]) {
+fn fill_scale(goal: &Goal, tol: ResolvedTolerances, lambda: f64, scale: &mut [f64]) {
     for (k, t) in goal.targets.iter().enumerate() {
         let s = &mut scale[6 * k..6 * k + 6];
         for i in 0..3 {
@@ -392,8 +191,8 @@ fn fill_scale(goal: &Goal, tol: Tol, lambda: f64, scale: &mut [f64]) {
         }
         if let Some(at) = &t.axis_tolerance {
             for i in 0..3 {
-                s[i] *= tol.pos / at[i];
-                s[3 + i] *= tol.ori / at[3 + i];
+                s[i] *= tol.position / at[i];
+                s[3 + i] *= tol.orientation / at[3 + i];
             }
         }
     }
@@ -430,144 +229,6 @@ fn evaluate(
         }
     }
     0.5 * cost
-}
-
-/// Dot product with four independent accumulators (the short sums here are latency-bound).
-#[inline(always)]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0; 4];
-    let mut ca = a.chunks_exact(4);
-    let mut cb = b.chunks_exact(4);
-    for (x, y) in (&mut ca).zip(&mut cb) {
-        for l in 0..4 {
-            acc[l] += x[l] * y[l];
-        }
-    }
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
-}
-
-/// In-place Cholesky factorisation of the symmetric row-major `n×n` matrix `m`
-/// (right-looking: each column is eliminated by contiguous row updates). On return the lower
-/// triangle holds `L` (and the upper triangle `Lᵀ`); returns false if `m` is not numerically
-/// positive definite.
-fn cholesky_in_place(m: &mut [f64], n: usize) -> bool {
-    for j in 0..n {
-        let (head, tail) = m.split_at_mut((j + 1) * n);
-        let row_j = &mut head[j * n..];
-        let d = row_j[j];
-        if !(d > 0.0 && d.is_finite()) {
-            return false;
-        }
-        let d = d.sqrt();
-        let inv = 1.0 / d;
-        row_j[j] = d;
-        // Column j of L (the updated lower triangle, scaled), copied into row j (upper
-        // triangle) for contiguous access.
-        for (v, row_i) in row_j[j + 1..n].iter_mut().zip(tail.chunks_exact(n)) {
-            *v = row_i[j] * inv;
-        }
-        let row_j = &row_j[..n];
-        for (r, row_i) in tail.chunks_exact_mut(n).enumerate() {
-            let i = j + 1 + r;
-            let lij = row_j[i];
-            row_i[j] = lij;
-            if lij != 0.0 {
-                for (x, l) in row_i[j + 1..=i].iter_mut().zip(&row_j[j + 1..=i]) {
-                    *x -= lij * l;
-                }
-            }
-        }
-    }
-    true
-}
-
-/// Solves `L Lᵀ x = b` in place (`b` becomes `x`), `l` as left by [`cholesky_in_place`].
-fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
-    for (i, row) in l.chunks_exact(n).enumerate() {
-        let s = b[i] - dot(&row[..i], &b[..i]);
-        b[i] = s / row[i];
-    }
-    for i in (0..n).rev() {
-        let row = &l[i * n..(i + 1) * n];
-        let s = b[i] - dot(&row[i + 1..], &b[i + 1..]);
-        b[i] = s / row[i];
-    }
-}
-
-/// Solves `M x = b` in place for the symmetric positive definite row-major `n×n` matrix `m`
-/// (only its lower triangle is read; it is overwritten by the factor); false if `m` is not
-/// numerically positive definite. Sizes 6 and 12 (one or two end-effectors) use fixed-size
-/// code the compiler unrolls.
-fn spd_solve(m: &mut [f64], n: usize, b: &mut [f64]) -> bool {
-    match n {
-        6 => spd_solve_fixed::<6, 36>(m, b),
-        12 => spd_solve_fixed::<12, 144>(m, b),
-        _ => {
-            if !cholesky_in_place(m, n) {
-                return false;
-            }
-            cholesky_solve(m, n, b);
-            true
-        }
-    }
-}
-
-/// [`spd_solve`] for `N×N` (`NN = N·N`; left-looking Cholesky, then the two triangular
-/// solves).
-fn spd_solve_fixed<const N: usize, const NN: usize>(m: &mut [f64], b: &mut [f64]) -> bool {
-    let (Some(a), Some(b)) = (
-        m.get_mut(..NN)
-            .and_then(|r| <&mut [f64; NN]>::try_from(r).ok()),
-        b.get_mut(..N)
-            .and_then(|r| <&mut [f64; N]>::try_from(r).ok()),
-    ) else {
-        return false;
-    };
-    if N * N != NN {
-        return false;
-    }
-    for j in 0..N {
-        let mut d = a[j * N + j];
-        for k in 0..j {
-            d -= a[j * N + k] * a[j * N + k];
-        }
-        if !(d > 0.0 && d.is_finite()) {
-            return false;
-        }
-        let d = d.sqrt();
-        a[j * N + j] = d;
-        let inv = 1.0 / d;
-        for i in j + 1..N {
-            let mut v = a[i * N + j];
-            for k in 0..j {
-                v -= a[i * N + k] * a[j * N + k];
-            }
-            a[i * N + j] = v * inv;
-        }
-    }
-    for i in 0..N {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= a[i * N + k] * b[k];
-        }
-        b[i] = v / a[i * N + i];
-    }
-    for i in (0..N).rev() {
-        let mut v = b[i];
-        for k in i + 1..N {
-            v -= a[k * N + i] * b[k];
-        }
-        b[i] = v / a[i * N + i];
-    }
-    true
 }
 
 /// Normal equations `A = JᵀSJ`, `g = JᵀS e` (`A` row-major, symmetric).
@@ -866,11 +527,12 @@ pub fn refine(
     ws: &mut RefineWorkspace,
 ) -> Result<RefineOutcome> {
     goal.check(robot)?;
-    refine_checked(robot, goal, q, cfg, ws, None)
+    refine_unchecked(robot, goal, q, cfg, ws, None)
 }
 
-/// [`refine`] for a goal that has passed [`Goal::check`], stopping at `deadline` if given.
-pub(crate) fn refine_checked(
+/// [`refine`] without the goal check (the caller has run [`Goal::check`]), stopping at
+/// `deadline` if given.
+pub(crate) fn refine_unchecked(
     robot: &Robot,
     goal: &Goal,
     q: &mut [f64],
@@ -878,7 +540,7 @@ pub(crate) fn refine_checked(
     ws: &mut RefineWorkspace,
     deadline: Option<Instant>,
 ) -> Result<RefineOutcome> {
-    robot.check_joints(q, true)?;
+    robot.check_joints_ignoring_limits(q)?;
     if !ws.fits(robot) {
         return Err(Error::InvalidConfig(format!(
             "refine: the workspace was built for another robot than `{}`",
@@ -886,10 +548,7 @@ pub(crate) fn refine_checked(
         )));
     }
     let c = cfg.config();
-    let tol = Tol {
-        pos: cfg.position_tolerance(robot),
-        ori: c.orientation_tolerance,
-    };
+    let tol = cfg.resolved_tolerances(robot);
     fill_scale(goal, tol, cfg.orientation_weight(robot), &mut ws.scale);
     robot.clamp_to_limits(q);
     let n = ws.dof;
@@ -1044,7 +703,7 @@ fn outcome(
     robot: &Robot,
     goal: &Goal,
     q: &[f64],
-    tol: Tol,
+    tol: ResolvedTolerances,
     ws: &mut RefineWorkspace,
     iterations: usize,
     cost: f64,
@@ -1059,15 +718,7 @@ fn outcome(
         let (ep, eo) = pose_errors(pose, &t.pose);
         position_error.push(ep);
         orientation_error.push(eo);
-        let full = t.mode == GoalMode::FullPose;
-        target_met.push(match &t.axis_tolerance {
-            None => ep <= tol.pos && (!full || eo <= tol.ori),
-            Some(at) => {
-                let w = rotation_error_vector(pose, &t.pose);
-                (0..3).all(|i| (t.pose.p[i] - pose.p[i]).abs() <= at[i])
-                    && (!full || (0..3).all(|i| w[i].abs() <= at[3 + i]))
-            }
-        });
+        target_met.push(t.is_met(ep, eo, tol, || t.error_components(pose)));
     }
     let ok = robot.within_limits(q) && target_met.iter().all(|&m| m);
     let stop = if !ok && stop == RefineStop::Converged {
@@ -1086,216 +737,6 @@ fn outcome(
     }
 }
 
-/// The budget of [`solve_lm`]: attempts (the first from `q0`, then random restarts) and an
-/// optional wall-clock limit.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct LmBudget {
-    /// Largest number of [`refine`] runs (≥ 1).
-    pub max_attempts: usize,
-    /// Wall-clock limit; checked between attempts and every few iterations inside one. When it
-    /// is hit the result depends on the machine's speed (otherwise it is deterministic).
-    pub time_limit: Option<Duration>,
-}
-
-impl Default for LmBudget {
-    fn default() -> Self {
-        LmBudget {
-            max_attempts: 200,
-            time_limit: None,
-        }
-    }
-}
-
-impl LmBudget {
-    fn check(&self) -> Result<()> {
-        if self.max_attempts == 0 {
-            return Err(Error::InvalidConfig(
-                "LM budget: max_attempts must be at least 1".into(),
-            ));
-        }
-        Ok(())
-    }
-}
-
-/// Why [`solve_lm`] stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LmStop {
-    /// An attempt converged.
-    Converged,
-    /// `max_attempts` runs failed.
-    AttemptsExhausted,
-    /// The time limit passed.
-    TimeLimit,
-}
-
-/// The result of [`solve_lm`]: the converged joint vector, or the best attempt.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LmReport {
-    /// The joint vector (inside the limits).
-    pub q: Vec<f64>,
-    /// Whether `q` meets every tolerance (checked by FK).
-    pub converged: bool,
-    /// Runs of [`refine`] started.
-    pub attempts: usize,
-    /// LM iterations over all attempts.
-    pub iterations: usize,
-    /// Position error per end-effector (robot unit).
-    pub position_error: Vec<f64>,
-    /// Orientation error per end-effector (rad).
-    pub orientation_error: Vec<f64>,
-    /// Why the search stopped.
-    pub stop: LmStop,
-    /// Wall time.
-    pub elapsed: Duration,
-    /// The seed of the random restarts.
-    pub seed: u64,
-}
-
-/// Draws a joint vector uniformly inside the limits.
-pub(crate) fn random_joints(lower: &[f64], upper: &[f64], rng: &mut ChaCha8Rng, q: &mut [f64]) {
-    for ((v, lo), hi) in q.iter_mut().zip(lower).zip(upper) {
-        *v = lo + (hi - lo) * rng.random::<f64>();
-    }
-}
-
-/// A partial restart of [`solve_lm`] keeps the joints of the end-effectors within this many
-/// times their tolerances (1 mm and 1e-3 rad at the default 1 µm and 1e-6 rad).
-const PARTIAL_RESTART_SLACK: f64 = 1000.0;
-
-/// Levenberg–Marquardt with seeded random restarts: the first attempt starts at `q0` (clamped
-/// into the limits) or, without one, at the middle of the limits; the next ones at uniform
-/// random joint vectors from `ChaCha8Rng::seed_from_u64(seed)`. Stops at the first converged
-/// attempt. Deterministic given the seed unless the time limit is hit.
-pub fn solve_lm(
-    robot: &Robot,
-    goal: &Goal,
-    q0: Option<&[f64]>,
-    cfg: &ValidRefineConfig,
-    seed: u64,
-    budget: &LmBudget,
-) -> Result<LmReport> {
-    let mut ws = RefineWorkspace::new(robot);
-    solve_lm_with(robot, goal, q0, cfg, seed, budget, &mut ws)
-}
-
-/// [`solve_lm`] reusing a workspace.
-pub fn solve_lm_with(
-    robot: &Robot,
-    goal: &Goal,
-    q0: Option<&[f64]>,
-    cfg: &ValidRefineConfig,
-    seed: u64,
-    budget: &LmBudget,
-    ws: &mut RefineWorkspace,
-) -> Result<LmReport> {
-    let start = Instant::now();
-    goal.check(robot)?;
-    budget.check()?;
-    if let Some(q0) = q0 {
-        robot.check_joints(q0, true)?;
-    }
-    let deadline = budget.time_limit.map(|t| start + t);
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut q = q0.map_or_else(|| robot.middle(), <[f64]>::to_vec);
-    let mut best: Option<(Vec<f64>, RefineOutcome)> = None;
-    let mut attempts = 0;
-    let mut iterations = 0;
-    let mut stop = LmStop::AttemptsExhausted;
-    // Partial restart (several end-effectors, some but not all met or nearly met): re-draw
-    // only the joints that move no such end-effector, at most twice in a row before a full
-    // restart.
-    let mut keep = vec![false; robot.dof()];
-    let (pos_tol, ori_tol) = (
-        cfg.position_tolerance(robot),
-        cfg.config().orientation_tolerance,
-    );
-    let mut partial_streak = 0;
-    let mut last_met: Vec<bool> = Vec::new();
-    while attempts < budget.max_attempts {
-        if let Some(d) = deadline {
-            if Instant::now() >= d {
-                stop = LmStop::TimeLimit;
-                break;
-            }
-        }
-        if attempts > 0 {
-            keep.fill(false);
-            let partial =
-                partial_streak < 2 && last_met.iter().any(|&m| m) && !last_met.iter().all(|&m| m);
-            if partial {
-                for (e, _) in robot
-                    .end_effectors()
-                    .iter()
-                    .zip(&last_met)
-                    .filter(|(_, &m)| m)
-                {
-                    for &j in &e.joints {
-                        keep[j] = true;
-                    }
-                }
-                partial_streak += 1;
-            } else {
-                partial_streak = 0;
-            }
-            for (j, v) in q.iter_mut().enumerate() {
-                let u = rng.random::<f64>();
-                if !keep[j] {
-                    *v = ws.lower[j] + (ws.upper[j] - ws.lower[j]) * u;
-                }
-            }
-        }
-        attempts += 1;
-        let out = refine_checked(robot, goal, &mut q, cfg, ws, deadline)?;
-        iterations += out.iterations;
-        // For the partial restart, an end-effector within `PARTIAL_RESTART_SLACK` times its
-        // tolerances counts as met: the run stalled with it nearly there.
-        last_met.clear();
-        last_met.extend((0..out.target_met.len()).map(|k| {
-            out.target_met[k]
-                || (out.position_error[k] < PARTIAL_RESTART_SLACK * pos_tol
-                    && out.orientation_error[k] < PARTIAL_RESTART_SLACK * ori_tol)
-        }));
-        let better = best.as_ref().is_none_or(|(_, b)| {
-            (out.converged && !b.converged) || (out.converged == b.converged && out.cost < b.cost)
-        });
-        let done = out.converged;
-        let deadline_hit = out.stop == RefineStop::Deadline;
-        if better {
-            best = Some((q.clone(), out));
-        }
-        if done {
-            stop = LmStop::Converged;
-            break;
-        }
-        if deadline_hit {
-            stop = LmStop::TimeLimit;
-            break;
-        }
-    }
-    let (q, out) = match best {
-        Some(b) => b,
-        // Unreachable in practice (max_attempts ≥ 1 and the deadline is checked after the
-        // first attempt starts only if it already passed): fall back to the start point.
-        None => {
-            let out = outcome_at(robot, goal, &mut q, cfg, ws);
-            (q, out)
-        }
-    };
-    Ok(LmReport {
-        q,
-        converged: out.converged,
-        attempts,
-        iterations,
-        position_error: out.position_error,
-        orientation_error: out.orientation_error,
-        stop,
-        elapsed: start.elapsed(),
-        seed,
-    })
-}
-
 /// Errors and tolerance check at `q` (clamped into the limits) without iterating.
 pub(crate) fn outcome_at(
     robot: &Robot,
@@ -1305,10 +746,7 @@ pub(crate) fn outcome_at(
     ws: &mut RefineWorkspace,
 ) -> RefineOutcome {
     robot.clamp_to_limits(q);
-    let tol = Tol {
-        pos: cfg.position_tolerance(robot),
-        ori: cfg.config().orientation_tolerance,
-    };
+    let tol = cfg.resolved_tolerances(robot);
     outcome(
         robot,
         goal,
@@ -1323,7 +761,11 @@ pub(crate) fn outcome_at(
 
 #[cfg(test)]
 mod tests {
+    use super::super::restarts::random_joints;
+    use super::super::RefineConfig;
     use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
 
     #[test]
     fn config_check_both_sides() {
@@ -1331,14 +773,6 @@ mod tests {
         let bad = [
             RefineConfig {
                 max_iterations: 0,
-                ..Default::default()
-            },
-            RefineConfig {
-                position_tolerance: Some(-1.0),
-                ..Default::default()
-            },
-            RefineConfig {
-                orientation_tolerance: f64::NAN,
                 ..Default::default()
             },
             RefineConfig {
@@ -1386,7 +820,7 @@ mod tests {
     #[test]
     fn config_serde_round_trip() -> std::result::Result<(), Box<dyn std::error::Error>> {
         let c = RefineConfig {
-            position_tolerance: Some(1e-4),
+            stall_ratio: 0.25,
             ..Default::default()
         };
         let s = serde_json::to_string(&c)?;
@@ -1459,12 +893,9 @@ mod tests {
     /// The dual (`rows×rows`) step equals the primal (`dof×dof`) one, active set included.
     #[test]
     fn dual_step_equals_primal_step_on_the_dual_arm() -> Result<()> {
-        let robot = crate::robots::builtin("dual_arm17")?;
+        let robot = crate::model::builtin("dual_arm17")?;
         let cfg = RefineConfig::default().check()?;
-        let tol = Tol {
-            pos: cfg.position_tolerance(&robot),
-            ori: 1e-6,
-        };
+        let tol = cfg.resolved_tolerances(&robot);
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let (lo, hi) = (robot.lower(), robot.upper());
         let mut compared = 0;
@@ -1528,7 +959,7 @@ mod tests {
 
     #[test]
     fn default_tolerance_is_one_micrometre_in_robot_units() -> Result<()> {
-        let r = crate::robots::builtin("articulated3")?;
+        let r = crate::model::builtin("articulated3")?;
         let cfg = RefineConfig::default().check()?;
         assert!((cfg.position_tolerance(&r) - 1e-3).abs() < 1e-15);
         // The default orientation weight: a quarter of the reach (570 mm).

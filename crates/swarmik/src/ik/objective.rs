@@ -1,4 +1,4 @@
-//! The IK objective: the pose-error fitness a swarm minimises (spec §2).
+//! The IK objective: the pose-error fitness a swarm minimises (docs/kinematics.md, pose error).
 //!
 //! `f(q) = Σ_ee [ e_p(q) + λ·e_R(q) ]`, with `e_p` the position distance (robot unit) and
 //! `e_R` the rotation angle (rad) of each end-effector (orientation is skipped for
@@ -8,13 +8,11 @@
 //! Success is judged separately by [`Tolerances`], never by `f`.
 
 use crate::error::{Error, Result};
-use crate::goal::{Goal, GoalMode};
+use crate::goal::{Goal, GoalMode, ResolvedTolerances, Tolerances};
 use crate::kinematics::atan2::atan2;
 use crate::kinematics::pose_error::{dot, norm};
-use crate::kinematics::{
-    pose_errors, rotation_error_vector, BatchFk, ChunkPoses, FkWorkspace, Frame, Lanes, LengthUnit,
-    PoseLanes, Robot, LANES,
-};
+use crate::kinematics::{pose_errors, BatchFk, ChunkPoses, FkWorkspace, Lanes, PoseLanes, LANES};
+use crate::model::{Frame, Robot};
 use crate::pso::Objective;
 use serde::{Deserialize, Serialize};
 
@@ -22,47 +20,6 @@ use serde::{Deserialize, Serialize};
 mod lanes;
 #[cfg(target_arch = "x86_64")]
 use lanes::{avx2, avx512};
-
-/// Physical success tolerances, in SI units (converted through the robot's unit when used).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Tolerances {
-    /// Position tolerance in metres (default 1e-6 m = 1 µm).
-    pub position_m: f64,
-    /// Orientation tolerance in radians (default 1e-6 rad).
-    pub orientation_rad: f64,
-}
-
-impl Default for Tolerances {
-    fn default() -> Self {
-        Tolerances {
-            position_m: 1e-6,
-            orientation_rad: 1e-6,
-        }
-    }
-}
-
-impl Tolerances {
-    /// Checks that both tolerances are positive and finite.
-    pub fn check(&self) -> Result<()> {
-        for (name, v) in [
-            ("position tolerance", self.position_m),
-            ("orientation tolerance", self.orientation_rad),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(Error::InvalidConfig(format!(
-                    "{name} must be positive and finite, got {v}"
-                )));
-            }
-        }
-        Ok(())
-    }
-
-    /// The position tolerance in `unit`.
-    pub fn position_in(&self, unit: LengthUnit) -> f64 {
-        unit.from_metres(self.position_m)
-    }
-}
 
 /// Default orientation weight λ: 0.1 m per radian.
 pub const DEFAULT_LAMBDA_M_PER_RAD: f64 = 0.1;
@@ -84,8 +41,7 @@ pub struct PoseObjective<'a> {
     robot: &'a Robot,
     goal: Goal,
     lambda: f64,
-    position_tolerance: f64,
-    orientation_tolerance: f64,
+    tol: ResolvedTolerances,
     lower: Vec<f64>,
     upper: Vec<f64>,
     /// 1.0 where the orientation term counts, 0.0 for position-only targets.
@@ -145,8 +101,7 @@ impl<'a> PoseObjective<'a> {
             robot,
             goal_bound,
             lambda,
-            position_tolerance,
-            orientation_tolerance: tolerances.orientation_rad,
+            tol: tolerances.resolve(robot.unit()),
             lower: robot.lower(),
             upper: robot.upper(),
             orientation_on,
@@ -173,12 +128,12 @@ impl<'a> PoseObjective<'a> {
 
     /// Position tolerance in the robot's unit.
     pub fn position_tolerance(&self) -> f64 {
-        self.position_tolerance
+        self.tol.position
     }
 
     /// Orientation tolerance (rad).
     pub fn orientation_tolerance(&self) -> f64 {
-        self.orientation_tolerance
+        self.tol.orientation
     }
 
     /// The fitness from unpacked poses: the reference the batch path is tested against.
@@ -280,14 +235,7 @@ impl<'a> PoseObjective<'a> {
         {
             let (ep, er) = pose_errors(pose, &t.pose);
             let er = if *on != 0.0 { er } else { 0.0 };
-            ok &= within(
-                pose,
-                t,
-                ep,
-                er,
-                self.position_tolerance,
-                self.orientation_tolerance,
-            );
+            ok &= t.is_met(ep, er, self.tol, || t.error_components(pose));
             pe.push(ep);
             oe.push(er);
         }
@@ -340,26 +288,6 @@ fn goal_fitness_bound(goal: &Goal, ptol: f64, lambda_otol: f64) -> f64 {
         })
         .sum();
     sum * (1.0 + 1e-9)
-}
-
-/// Whether one end-effector's pose meets its target's tolerances.
-fn within(pose: &Frame, t: &crate::goal::EeTarget, ep: f64, er: f64, ptol: f64, otol: f64) -> bool {
-    match &t.axis_tolerance {
-        None => ep <= ptol && (t.mode == GoalMode::PositionOnly || er <= otol),
-        Some(tol) => {
-            let dp = [
-                t.pose.p[0] - pose.p[0],
-                t.pose.p[1] - pose.p[1],
-                t.pose.p[2] - pose.p[2],
-            ];
-            let pos_ok = (0..3).all(|i| dp[i].abs() <= tol[i]);
-            let rot_ok = t.mode == GoalMode::PositionOnly || {
-                let w = rotation_error_vector(pose, &t.pose);
-                (0..3).all(|i| w[i].abs() <= tol[3 + i])
-            };
-            pos_ok && rot_ok
-        }
-    }
 }
 
 impl Objective for PoseObjective<'_> {
@@ -418,14 +346,7 @@ impl Objective for PoseObjective<'_> {
                 .all(|((pose, t), on)| {
                     let (ep, er) = pose_errors(pose, &t.pose);
                     let er = if *on != 0.0 { er } else { 0.0 };
-                    within(
-                        pose,
-                        t,
-                        ep,
-                        er,
-                        self.position_tolerance,
-                        self.orientation_tolerance,
-                    )
+                    t.is_met(ep, er, self.tol, || t.error_components(pose))
                 })
     }
 }
@@ -443,7 +364,7 @@ mod tests {
     fn goal_bound_keeps_the_tolerance_check() -> Result<()> {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
         for name in ["articulated6_big", "dual_arm17", "scara4"] {
-            let robot = crate::robots::builtin(name)?;
+            let robot = crate::model::builtin(name)?;
             let q0 = robot.middle();
             let mut goal = Goal::from_fk(&robot, &q0)?;
             for position_only in [false, true] {
@@ -481,7 +402,7 @@ mod tests {
             // goal run the FK.
             let full_pose = Goal::from_fk(&robot, &q0)?;
             let obj = PoseObjective::new(&robot, full_pose, 0.1, Tolerances::default())?;
-            let per_ee = obj.position_tolerance + obj.lambda * obj.orientation_tolerance;
+            let per_ee = obj.tol.position + obj.lambda * obj.tol.orientation;
             let ne = robot.end_effectors().len() as f64;
             assert!(obj.goal_bound >= ne * per_ee && obj.goal_bound < 1.001 * ne * per_ee);
         }
@@ -494,7 +415,7 @@ mod tests {
     fn batch_fitness_equals_frame_fitness() -> Result<()> {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         for name in ["articulated6_big", "dual_arm17", "scara4"] {
-            let robot = crate::robots::builtin(name)?;
+            let robot = crate::model::builtin(name)?;
             let mut goal = Goal::from_fk(&robot, &robot.middle())?;
             for position_only in [false, true] {
                 if position_only {

@@ -17,9 +17,7 @@
 //! ```
 
 use crate::error::{Error, Result};
-use crate::kinematics::{
-    EndEffectorSpec, Frame, Joint, JointKind, LengthUnit, Motion, Robot, Segment,
-};
+use crate::model::{EndEffectorSpec, Frame, Joint, JointKind, LengthUnit, Motion, Robot, Segment};
 use serde::{Deserialize, Serialize};
 
 /// The DH convention of a robot file.
@@ -376,7 +374,7 @@ impl RobotFile {
                 )));
             }
             robot
-                .check_joints(&q, false)
+                .check_joints(&q)
                 .map_err(|e| bad(format!("ideal_joints: {e}")))?;
             robot = robot.with_ideal_joints(q);
         }

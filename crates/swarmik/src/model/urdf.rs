@@ -11,7 +11,7 @@
 //!     <parent link="l1"/> <child link="tip"/> <origin xyz="0.5 0 0"/>
 //!   </joint>
 //! </robot>"#;
-//! let robot = swarmik::urdf::from_str(text, "base", &["tip"]).unwrap();
+//! let robot = swarmik::model::urdf::from_str(text, "base", &["tip"]).unwrap();
 //! assert_eq!(robot.dof(), 1);
 //! assert_eq!(robot.end_effectors()[0].name, "tip");
 //! let pose = &robot.fk(&[std::f64::consts::FRAC_PI_2]).unwrap()[0];
@@ -47,7 +47,7 @@
 //! with two parent joints, or a cycle); a tip that is not below the base.
 
 use crate::error::{Error, Result};
-use crate::kinematics::{
+use crate::model::{
     EndEffectorSpec, FixedTransform, Frame, Joint, JointKind, LengthUnit, Motion, Robot, Segment,
 };
 use nalgebra::{Rotation3, Unit, Vector3};

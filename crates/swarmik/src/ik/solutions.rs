@@ -17,8 +17,8 @@
 
 use crate::error::{Error, Result};
 use crate::goal::Goal;
-use crate::kinematics::{JointKind, Robot};
-use crate::refine::{random_joints, refine_checked, RefineWorkspace, ValidRefineConfig};
+use crate::lm::{random_joints, refine_unchecked, RefineWorkspace, ValidRefineConfig};
+use crate::model::{JointKind, Robot};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -161,7 +161,7 @@ pub fn find_solutions(
     goal.check(robot)?;
     scfg.check()?;
     if let Some(q) = near {
-        robot.check_joints(q, true)?;
+        robot.check_joints_ignoring_limits(q)?;
     }
     let deadline = scfg.time_limit.map(|t| start + t);
     let mut reference = near.map_or_else(|| robot.middle(), <[f64]>::to_vec);
@@ -191,7 +191,7 @@ pub fn find_solutions(
         }
         attempts += 1;
         since_new += 1;
-        let out = refine_checked(robot, goal, &mut q, cfg, &mut ws, deadline)?;
+        let out = refine_unchecked(robot, goal, &mut q, cfg, &mut ws, deadline)?;
         if !out.converged || !robot.within_limits(&q) {
             continue;
         }
@@ -236,8 +236,8 @@ pub fn solve_near(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::{EndEffectorSpec, Frame};
-    use crate::kinematics::{Joint, LengthUnit, Motion, Segment};
+    use crate::model::{EndEffectorSpec, Frame};
+    use crate::model::{Joint, LengthUnit, Motion, Segment};
 
     fn wide_robot() -> Result<Robot> {
         let joints = vec![

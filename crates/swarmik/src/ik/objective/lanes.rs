@@ -69,7 +69,8 @@ macro_rules! lane_fitness {
 pub(super) mod avx2 {
     use super::super::PoseObjective;
     use crate::kinematics::atan2::avx2::atan2;
-    use crate::kinematics::{ChunkPoses, Frame, Lanes, PoseLanes};
+    use crate::kinematics::{ChunkPoses, Lanes, PoseLanes};
+    use crate::model::Frame;
     use crate::simd::x4::*;
 
     /// One chunk's poses.
@@ -93,7 +94,7 @@ pub(super) mod avx2 {
 
     /// `PoseObjective::chunk_fitness_lanes` on AVX2. Only callable where the CPU has AVX2.
     #[target_feature(enable = "avx2,fma")]
-    pub(in crate::objective) fn chunk_fitness(
+    pub(in crate::ik::objective) fn chunk_fitness(
         obj: &PoseObjective<'_>,
         poses: &ChunkPoses<'_>,
     ) -> Lanes {
@@ -105,7 +106,8 @@ pub(super) mod avx2 {
 pub(super) mod avx512 {
     use super::super::PoseObjective;
     use crate::kinematics::atan2::avx512::atan2;
-    use crate::kinematics::{ChunkPoses, Frame, PoseLanes};
+    use crate::kinematics::{ChunkPoses, PoseLanes};
+    use crate::model::Frame;
     use crate::simd::x8::*;
 
     /// Two chunks' poses: lanes 0–3 and 4–7.
@@ -130,7 +132,7 @@ pub(super) mod avx512 {
     /// The chunk fitness of the eight lanes of `lo` (0–3) and `hi` (4–7). Only callable
     /// where the CPU has AVX-512 F and DQ.
     #[target_feature(enable = "avx512f,avx512dq")]
-    pub(in crate::objective) fn pair_fitness(
+    pub(in crate::ik::objective) fn pair_fitness(
         obj: &PoseObjective<'_>,
         lo: &ChunkPoses<'_>,
         hi: &ChunkPoses<'_>,

@@ -5,8 +5,14 @@
 //! an orthonormal right-handed rotation, exactly one target per end-effector) and returns
 //! [`Error::InvalidTarget`] otherwise. Solvers assume a checked goal.
 
+pub mod target;
+mod tolerance;
+
+pub use target::{Target, TargetPoses};
+pub use tolerance::{ResolvedTolerances, Tolerances};
+
 use crate::error::{Error, Result};
-use crate::kinematics::{Frame, Robot};
+use crate::model::{Frame, Robot};
 use serde::{Deserialize, Serialize};
 
 /// Largest accepted deviation of a target rotation's `RᵀR` from the identity.
@@ -91,6 +97,11 @@ impl Goal {
         }
     }
 
+    /// A full-pose goal for a robot with one end-effector.
+    pub fn pose(pose: Frame) -> Goal {
+        Goal::full_pose(vec![pose])
+    }
+
     /// The full poses reached at joint vector `q` (a reachable goal by construction).
     pub fn from_fk(robot: &Robot, q: &[f64]) -> Result<Goal> {
         Ok(Goal::full_pose(robot.fk(q)?))
@@ -148,7 +159,7 @@ impl Goal {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robots::builtin;
+    use crate::model::builtin;
 
     #[test]
     fn accepts_fk_targets_and_rejects_malformed_ones() -> Result<()> {

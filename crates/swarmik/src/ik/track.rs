@@ -6,12 +6,12 @@
 //! [`TrackConfig::local_restarts`] starts drawn near the previous solution (uniform in
 //! `±local_radius·range` per joint, clamped) are tried and the converged one with the smallest
 //! step wins. If none is continuous the pose is flagged; if none even converged, LM with global
-//! random restarts ([`crate::refine::solve_lm`]) is tried so the trajectory can carry on. The
+//! random restarts ([`crate::lm::solve_lm`]) is tried so the trajectory can carry on. The
 //! first pose is solved from `q_start` (or the middle of the limits) the same way.
 
 use crate::error::{Error, Result};
 use crate::goal::Goal;
-use crate::refine::{refine_checked, solve_lm_with, LmBudget, RefineWorkspace, ValidRefineConfig};
+use crate::lm::{refine_unchecked, solve_lm_with, LmBudget, RefineWorkspace, ValidRefineConfig};
 use crate::Robot;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -117,7 +117,7 @@ pub fn track(
         g.check(robot)?;
     }
     if let Some(q) = q_start {
-        robot.check_joints(q, true)?;
+        robot.check_joints_ignoring_limits(q)?;
     }
     let (lower, upper) = (robot.lower(), robot.upper());
     let mut ws = RefineWorkspace::new(robot);
@@ -133,7 +133,7 @@ pub fn track(
         let step_of = |q: &[f64]| prev.as_ref().map_or(0.0, |p| max_step(q, p));
 
         let mut q = base.clone();
-        let out = refine_checked(robot, goal, &mut q, cfg, &mut ws, None)?;
+        let out = refine_unchecked(robot, goal, &mut q, cfg, &mut ws, None)?;
         let mut best = out.converged.then(|| (step_of(&q), q.clone(), out.clone()));
         let mut last = (q, out);
         let good = |b: &Option<(f64, Vec<f64>, _)>| {
@@ -147,7 +147,7 @@ pub fn track(
                 let half = tcfg.local_radius * (upper[j] - lower[j]);
                 *v = (*v + half * (2.0 * rng.random::<f64>() - 1.0)).clamp(lower[j], upper[j]);
             }
-            let out = refine_checked(robot, goal, &mut q, cfg, &mut ws, None)?;
+            let out = refine_unchecked(robot, goal, &mut q, cfg, &mut ws, None)?;
             if out.converged {
                 let s = step_of(&q);
                 if best.as_ref().is_none_or(|(bs, _, _)| s < *bs) {

@@ -11,27 +11,17 @@
 //!
 //! Not converging is a status ([`SolveReport::success`]), not an error.
 
+use super::algorithm::Algorithm;
+use super::objective::{PoseObjective, PoseWorkspace, DEFAULT_LAMBDA_M_PER_RAD};
 use crate::error::{Error, Result};
-use crate::goal::Goal;
-use crate::kinematics::Robot;
-use crate::objective::{PoseObjective, PoseWorkspace, Tolerances, DEFAULT_LAMBDA_M_PER_RAD};
+use crate::goal::{Goal, Tolerances};
+use crate::lm::{refine_unchecked, RefineConfig, RefineWorkspace, ValidRefineConfig};
+use crate::model::Robot;
 use crate::pso::{
-    preset_names, NoObserver, NoPolish, Objective, Observer, Polish, StopReason, Swarm,
-    SwarmConfig, SwarmOutcome,
+    NoObserver, NoPolish, Objective, Observer, Polish, StopReason, Swarm, SwarmConfig, SwarmOutcome,
 };
-use crate::refine::{refine_checked, RefineConfig, RefineWorkspace, ValidRefineConfig};
 use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
-
-/// Names of the non-swarm algorithms.
-pub const SOLVER_ALGORITHMS: [&str; 2] = ["hybrid", "lm"];
-
-/// Every valid `algorithm` value.
-pub fn algorithm_names() -> Vec<String> {
-    let mut v: Vec<String> = SOLVER_ALGORITHMS.iter().map(|s| s.to_string()).collect();
-    v.extend(preset_names());
-    v
-}
 
 /// Settings of the hybrid algorithm.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -60,8 +50,8 @@ impl Default for HybridConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SolverConfig {
-    /// `hybrid`, `lm` or a swarm preset (see [`algorithm_names`]).
-    pub algorithm: String,
+    /// The algorithm (`hybrid`, `lm` or a swarm preset; see [`Algorithm::names`]).
+    pub algorithm: Algorithm,
     /// The swarm (for swarm presets and the hybrid).
     pub swarm: SwarmConfig,
     /// Levenberg–Marquardt constants (for `lm` and the hybrid).
@@ -82,27 +72,28 @@ pub struct SolverConfig {
     pub near: Option<Vec<f64>>,
 }
 
+impl Default for SolverConfig {
+    /// The defaults of the hybrid algorithm.
+    fn default() -> Self {
+        SolverConfig::for_algorithm(Algorithm::Hybrid)
+    }
+}
+
 impl SolverConfig {
     /// The defaults for `algorithm` (the swarm preset's schedule for swarm algorithms; a
-    /// 20-particle SPSO swarm of 100 iterations for the hybrid).
-    pub fn for_algorithm(algorithm: &str) -> Result<SolverConfig> {
-        let name = algorithm.trim().to_ascii_lowercase();
-        let swarm = match name.as_str() {
-            "hybrid" => SwarmConfig {
+    /// 20-particle SPSO swarm of 30 iterations per round for the hybrid).
+    pub fn for_algorithm(algorithm: Algorithm) -> SolverConfig {
+        let swarm = match algorithm {
+            Algorithm::Hybrid => SwarmConfig {
                 swarm_size: 20,
                 iterations: 30,
                 ..SwarmConfig::default()
             },
-            "lm" => SwarmConfig::default(),
-            other => SwarmConfig::default().with_preset(other).map_err(|_| {
-                Error::InvalidConfig(format!(
-                    "unknown algorithm `{algorithm}`; valid names are: {}",
-                    algorithm_names().join(", ")
-                ))
-            })?,
+            Algorithm::Lm => SwarmConfig::default(),
+            Algorithm::Swarm(p) => SwarmConfig::default().with_swarm_preset(p),
         };
-        Ok(SolverConfig {
-            algorithm: name,
+        SolverConfig {
+            algorithm,
             swarm,
             refine: RefineConfig::default(),
             hybrid: HybridConfig::default(),
@@ -112,7 +103,7 @@ impl SolverConfig {
             timeout_ms: None,
             solutions: 1,
             near: None,
-        })
+        }
     }
 
     /// The defaults for the table's `algorithm` (default `hybrid`), with every value of the
@@ -120,21 +111,18 @@ impl SolverConfig {
     /// `{algorithm = "pso7", swarm = {swarm_size = 60}}`.
     pub fn from_overrides(overrides: toml::Table) -> Result<SolverConfig> {
         let algorithm = match overrides.get("algorithm") {
-            None => "hybrid".to_string(),
-            Some(toml::Value::String(s)) => s.clone(),
+            None => Algorithm::Hybrid,
+            Some(toml::Value::String(s)) => s.parse()?,
             Some(v) => {
                 return Err(Error::InvalidConfig(format!(
                     "`algorithm` must be a string, got {v}"
                 )))
             }
         };
-        let base = SolverConfig::for_algorithm(&algorithm)?;
+        let base = SolverConfig::for_algorithm(algorithm);
         let mut table = toml::Table::try_from(&base)
             .map_err(|e| Error::InvalidConfig(format!("cannot represent the defaults: {e}")))?;
         merge(&mut table, overrides);
-        if let Some(toml::Value::String(s)) = table.get_mut("algorithm") {
-            *s = s.trim().to_ascii_lowercase();
-        }
         table
             .try_into()
             .map_err(|e: toml::de::Error| Error::InvalidConfig(e.message().to_string()))
@@ -210,11 +198,10 @@ pub struct SolveReport {
     pub evaluations: u64,
     /// Wall time in microseconds.
     pub time_us: f64,
-    /// Why the solve stopped: `goal_reached`, `max_iterations`, `max_evaluations`, `timeout`,
-    /// `attempts_exhausted`, ...
-    pub stop: String,
+    /// Why the solve stopped.
+    pub stop: StopReason,
     /// Algorithm used.
-    pub algorithm: String,
+    pub algorithm: Algorithm,
     /// The seed.
     pub seed: u64,
     /// Distinct solutions when more than one was asked for (sorted; see `docs/solve.md`).
@@ -223,31 +210,52 @@ pub struct SolveReport {
 }
 
 /// A checked solver configuration, ready to solve any number of goals (from many threads).
+///
+/// Build it from its `Default` (the hybrid algorithm) with the builder methods, or from a
+/// [`SolverConfig`] with [`Solver::new`]:
+///
+/// ```
+/// use swarmik::{ik::Algorithm, Goal, Robot, Solver};
+///
+/// let robot = Robot::builtin("articulated6_big")?;
+/// let goal = Goal::from_fk(&robot, &[0.3, 0.2, -0.5, 0.4, 0.6, 0.1])?;
+/// let solver = Solver::default().timeout_ms(5.0).seed(7);
+/// let sol = solver.solve(&robot, &goal)?;
+/// assert!(sol.success);
+///
+/// // A pure swarm of the paper (it may stop short of 1 µm in 50 iterations).
+/// let swarm = Solver::with_algorithm("mupso".parse()?).iterations(50);
+/// let report = swarm.solve(&robot, &goal)?;
+/// assert_eq!(report.algorithm, Algorithm::Swarm("mupso".parse()?));
+/// # Ok::<(), swarmik::Error>(())
+/// ```
+///
+/// A builder method given an invalid value (a negative time budget, say) does not panic: the
+/// next `solve` returns the [`Error::InvalidConfig`] it caused.
 #[derive(Debug, Clone)]
 pub struct Solver {
     cfg: SolverConfig,
     refine: ValidRefineConfig,
+    seed: u64,
+    invalid: Option<String>,
 }
 
-fn stop_name(s: StopReason) -> String {
-    match serde_json::to_value(s) {
-        Ok(serde_json::Value::String(x)) => x,
-        _ => format!("{s:?}"),
+impl Default for Solver {
+    /// The hybrid algorithm with its defaults, and seed 0.
+    fn default() -> Self {
+        Solver {
+            cfg: SolverConfig::default(),
+            refine: ValidRefineConfig::default(),
+            seed: 0,
+            invalid: None,
+        }
     }
 }
 
 impl Solver {
     /// Checks the configuration.
     pub fn new(cfg: SolverConfig) -> Result<Solver> {
-        if !algorithm_names().contains(&cfg.algorithm) {
-            return Err(Error::InvalidConfig(format!(
-                "unknown algorithm `{}`; valid names are: {}",
-                cfg.algorithm,
-                algorithm_names().join(", ")
-            )));
-        }
         cfg.swarm.check()?;
-        cfg.tolerances.check()?;
         if let Some(t) = cfg.timeout_ms {
             if !(t.is_finite() && t > 0.0) {
                 return Err(Error::InvalidConfig(format!(
@@ -264,10 +272,82 @@ impl Solver {
                 "lm_restarts, hybrid.max_attempts, hybrid.lm_attempts and hybrid.polish_every must be at least 1".into(),
             ));
         }
-        let mut r = cfg.refine.clone();
-        r.orientation_tolerance = cfg.tolerances.orientation_rad;
-        let refine = r.check()?;
-        Ok(Solver { cfg, refine })
+        let refine = cfg.refine.check()?.with_tolerances(cfg.tolerances)?;
+        Ok(Solver {
+            cfg,
+            refine,
+            seed: 0,
+            invalid: None,
+        })
+    }
+
+    /// The solver for `algorithm` with its defaults.
+    pub fn with_algorithm(algorithm: Algorithm) -> Solver {
+        Solver::default().algorithm(algorithm)
+    }
+
+    /// Applies `edit` to the configuration and checks it again; an invalid result is kept as
+    /// the error the next solve returns.
+    fn edited(mut self, edit: impl FnOnce(&mut SolverConfig)) -> Solver {
+        edit(&mut self.cfg);
+        match Solver::new(self.cfg.clone()) {
+            Ok(s) => {
+                self.refine = s.refine;
+                self.invalid = None;
+            }
+            Err(e) => self.invalid = Some(e.to_string()),
+        }
+        self
+    }
+
+    /// The algorithm, with that algorithm's default swarm (set `swarm_size` and `iterations`
+    /// after this).
+    pub fn algorithm(self, algorithm: Algorithm) -> Solver {
+        self.edited(|c| {
+            c.swarm = SolverConfig::for_algorithm(algorithm).swarm;
+            c.algorithm = algorithm;
+        })
+    }
+
+    /// The wall-time budget of each solve, in milliseconds.
+    pub fn timeout_ms(self, ms: f64) -> Solver {
+        self.edited(|c| c.timeout_ms = Some(ms))
+    }
+
+    /// The success tolerances: position in metres, orientation in radians.
+    pub fn tolerances(self, position_m: f64, orientation_rad: f64) -> Solver {
+        self.edited(|c| {
+            c.tolerances = Tolerances {
+                position_m,
+                orientation_rad,
+            }
+        })
+    }
+
+    /// The seed [`Solver::solve`] uses (default 0).
+    pub fn seed(mut self, seed: u64) -> Solver {
+        self.seed = seed;
+        self
+    }
+
+    /// Prefer solutions close to these joints (and start LM there).
+    pub fn near(self, q: Vec<f64>) -> Solver {
+        self.edited(|c| c.near = Some(q))
+    }
+
+    /// The number of distinct solutions wanted (1 by default; 0 = all that can be found).
+    pub fn solutions(self, k: usize) -> Solver {
+        self.edited(|c| c.solutions = k)
+    }
+
+    /// Particles of the swarm.
+    pub fn swarm_size(self, n: usize) -> Solver {
+        self.edited(|c| c.swarm.swarm_size = n)
+    }
+
+    /// Iterations of the swarm (per round, for the hybrid).
+    pub fn iterations(self, t: usize) -> Solver {
+        self.edited(|c| c.swarm.iterations = t)
     }
 
     /// The configuration.
@@ -275,10 +355,8 @@ impl Solver {
         &self.cfg
     }
 
-    fn refine_for(&self, robot: &Robot) -> Result<ValidRefineConfig> {
-        let mut r = self.refine.config().clone();
-        r.position_tolerance = Some(self.cfg.tolerances.position_in(robot.unit()));
-        r.check()
+    fn refine_for(&self, _robot: &Robot) -> Result<ValidRefineConfig> {
+        Ok(self.refine.clone())
     }
 
     fn deadline(&self, start: Instant) -> Option<Instant> {
@@ -287,8 +365,14 @@ impl Solver {
             .map(|ms| start + Duration::from_secs_f64(ms * 1e-3))
     }
 
-    /// Solves `goal` for `robot` from `seed`.
-    pub fn solve(&self, robot: &Robot, goal: &Goal, seed: u64) -> Result<SolveReport> {
+    /// Solves `goal` for `robot` with the solver's seed ([`Solver::seed`]).
+    pub fn solve(&self, robot: &Robot, goal: &Goal) -> Result<SolveReport> {
+        self.solve_observed(robot, goal, self.seed, &mut NoObserver)
+    }
+
+    /// Solves `goal` for `robot` from `seed` (batches derive one per item with
+    /// [`crate::seed::derive`]).
+    pub fn solve_seeded(&self, robot: &Robot, goal: &Goal, seed: u64) -> Result<SolveReport> {
         self.solve_observed(robot, goal, seed, &mut NoObserver)
     }
 
@@ -301,9 +385,12 @@ impl Solver {
         observer: &mut Ob,
     ) -> Result<SolveReport> {
         let start = Instant::now();
+        if let Some(msg) = &self.invalid {
+            return Err(Error::InvalidConfig(msg.clone()));
+        }
         goal.check(robot)?;
         if let Some(near) = &self.cfg.near {
-            robot.check_joints(near, false)?;
+            robot.check_joints(near)?;
         }
         let obj = PoseObjective::new(
             robot,
@@ -312,10 +399,10 @@ impl Solver {
             self.cfg.tolerances,
         )?;
         let mut ws = obj.workspace();
-        let mut rep = match self.cfg.algorithm.as_str() {
-            "hybrid" => self.hybrid(&obj, &mut ws, seed, start)?,
-            "lm" => self.lm(&obj, &mut ws, seed, start)?,
-            _ => {
+        let mut rep = match self.cfg.algorithm {
+            Algorithm::Hybrid => self.hybrid(&obj, &mut ws, seed, start)?,
+            Algorithm::Lm => self.lm(&obj, &mut ws, seed, start)?,
+            Algorithm::Swarm(_) => {
                 let mut sc = self.cfg.swarm.clone();
                 if let Some(d) = self.deadline(start) {
                     sc.max_time_ms = Some(remaining_ms(d));
@@ -324,7 +411,7 @@ impl Solver {
                 let out = swarm.run_with_workspace(&obj, &mut ws, seed, observer, &mut NoPolish)?;
                 let mut rep = self.report_from(&obj, &mut ws, &out.best, seed);
                 absorb(&mut rep, &out);
-                rep.stop = stop_name(out.stop);
+                rep.stop = out.stop;
                 rep
             }
         };
@@ -353,8 +440,8 @@ impl Solver {
             refine_iterations: 0,
             evaluations: 0,
             time_us: 0.0,
-            stop: String::new(),
-            algorithm: self.cfg.algorithm.clone(),
+            stop: StopReason::AttemptsExhausted,
+            algorithm: self.cfg.algorithm,
             seed,
             solutions: Vec::new(),
         }
@@ -373,21 +460,21 @@ impl Solver {
     ) -> Result<SolveReport> {
         let robot = obj.robot();
         let rc = self.refine_for(robot)?;
-        let budget = crate::refine::LmBudget {
+        let budget = crate::lm::LmBudget {
             max_attempts: self.cfg.lm_restarts,
             time_limit: self
                 .deadline(start)
                 .map(|d| d.saturating_duration_since(Instant::now())),
         };
         let q0 = self.start_point(robot);
-        let r = crate::refine::solve_lm(robot, obj.goal(), Some(&q0), &rc, seed, &budget)?;
+        let r = crate::lm::solve_lm(robot, obj.goal(), Some(&q0), &rc, seed, &budget)?;
         let mut rep = self.report_from(obj, ws, &r.q, seed);
         rep.refine_iterations = r.iterations;
         rep.evaluations = r.iterations as u64;
         rep.stop = match (rep.success, r.stop) {
-            (true, _) => "goal_reached".into(),
-            (false, crate::refine::LmStop::TimeLimit) => "timeout".into(),
-            (false, _) => "attempts_exhausted".into(),
+            (true, _) => StopReason::GoalReached,
+            (false, crate::lm::LmStop::TimeLimit) => StopReason::Timeout,
+            (false, _) => StopReason::AttemptsExhausted,
         };
         Ok(rep)
     }
@@ -415,20 +502,20 @@ impl Solver {
         let q0 = self.start_point(robot);
         let mut best: Option<(f64, SolveReport)> = None;
         let (mut iterations, mut evaluations, mut last_improvement) = (0usize, 0u64, 0usize);
-        let mut stop = "attempts_exhausted";
+        let mut stop = StopReason::AttemptsExhausted;
         for round in 0..h.max_attempts {
             if deadline.is_some_and(|d| Instant::now() >= d) {
-                stop = "timeout";
+                stop = StopReason::Timeout;
                 break;
             }
             // (a) LM from the start point (first round) and from seeded random restarts.
-            let budget = crate::refine::LmBudget {
+            let budget = crate::lm::LmBudget {
                 max_attempts: h.lm_attempts,
                 time_limit: deadline.map(|d| d.saturating_duration_since(Instant::now())),
             };
             let start_q = (round == 0).then_some(q0.as_slice());
             let lm_seed = crate::seed::derive(seed, 2 * round as u64);
-            let r = crate::refine::solve_lm_with(
+            let r = crate::lm::solve_lm_with(
                 robot,
                 obj.goal(),
                 start_q,
@@ -447,7 +534,7 @@ impl Solver {
                 best = Some((f, cand));
             }
             if best.as_ref().is_some_and(|(_, b)| b.success) {
-                stop = "goal_reached";
+                stop = StopReason::GoalReached;
                 break;
             }
             // (b) A short memetic swarm: its global best is polished by LM every few
@@ -475,7 +562,7 @@ impl Solver {
                 best = Some((out.best_fitness, cand));
             }
             if best.as_ref().is_some_and(|(_, b)| b.success) {
-                stop = "goal_reached";
+                stop = StopReason::GoalReached;
                 break;
             }
         }
@@ -483,10 +570,10 @@ impl Solver {
             Some((_, r)) => r,
             None => self.report_from(obj, ws, &q0, seed),
         };
-        if !rep.success && stop == "goal_reached" {
-            stop = "attempts_exhausted";
+        if !rep.success && stop == StopReason::GoalReached {
+            stop = StopReason::AttemptsExhausted;
         }
-        rep.stop = stop.into();
+        rep.stop = stop;
         rep.iterations = iterations;
         rep.last_improvement = last_improvement;
         rep.refine_iterations = polish.iterations;
@@ -504,14 +591,14 @@ impl Solver {
     ) -> Result<Vec<Solution>> {
         let robot = obj.robot();
         let rc = self.refine_for(robot)?;
-        let scfg = crate::solutions::SolutionsConfig {
+        let scfg = crate::ik::solutions::SolutionsConfig {
             max_solutions: (self.cfg.solutions > 0).then_some(self.cfg.solutions),
             time_limit: self
                 .deadline(start)
                 .map(|d| d.saturating_duration_since(Instant::now())),
             ..Default::default()
         };
-        let set = crate::solutions::find_solutions(
+        let set = crate::ik::solutions::find_solutions(
             robot,
             obj.goal(),
             self.cfg.near.as_deref(),
@@ -533,7 +620,7 @@ impl Solver {
         // The main answer is always among the solutions (it may come from the swarm).
         if first.success
             && !out.iter().any(|s| {
-                crate::solutions::same_solution(
+                crate::ik::solutions::same_solution(
                     robot,
                     &s.joints,
                     &first.joints,
@@ -581,7 +668,7 @@ struct LmPolish<'a> {
 
 impl LmPolish<'_> {
     fn run(&mut self, q: &mut [f64]) -> Result<bool> {
-        let out = refine_checked(
+        let out = refine_unchecked(
             self.robot,
             self.goal,
             q,

@@ -13,8 +13,8 @@
 
 use super::frame::Frame;
 use super::joint::{Joint, JointKind};
-use super::sincos::{sin_cos, sin_cos_body};
 use crate::error::{Error, Result};
+use crate::kinematics::sincos::{sin_cos, sin_cos_body};
 use serde::{Deserialize, Serialize};
 
 /// The length unit of a robot: every length in its file and results is in this unit.
@@ -174,8 +174,10 @@ pub struct Segment {
     pub parent: Option<usize>,
     /// Transform before the joint motion.
     pub pre: FixedTransform,
-    /// Constant rotation about z (the DH θ, or the offset added to a revolute joint).
-    pub theta: f64,
+    /// Constant rotation about z (the DH θ, or the offset added to a revolute joint); private
+    /// so that its cached sine and cosine cannot go stale: read it with [`Segment::theta`],
+    /// change it with [`Segment::set_theta`].
+    theta: f64,
     /// Constant translation along z (the DH d, or the offset added to a prismatic joint).
     pub d: f64,
     /// Which joint, if any, moves this segment.
@@ -274,6 +276,18 @@ impl Segment {
             }
         };
         self.post.apply(&f)
+    }
+
+    /// The constant rotation θ about z (rad).
+    pub fn theta(&self) -> f64 {
+        self.theta
+    }
+
+    /// Sets the constant rotation θ about z (rad), with its cached sine and cosine.
+    pub fn set_theta(&mut self, theta: f64) {
+        let (s, c) = sin_cos_snapped(theta);
+        self.theta = theta;
+        self.cs0 = (c, s);
     }
 
     /// `cos θ₀`, `sin θ₀`.
@@ -538,8 +552,18 @@ impl Robot {
         self.end_effectors.iter().position(|e| e.name == name)
     }
 
-    /// Checks a joint vector: its length, finiteness and (unless `allow_outside_limits`) limits.
-    pub fn check_joints(&self, q: &[f64], allow_outside_limits: bool) -> Result<()> {
+    /// Checks a joint vector: its length, finiteness and limits.
+    pub fn check_joints(&self, q: &[f64]) -> Result<()> {
+        self.check_joints_with(q, true)
+    }
+
+    /// Checks a joint vector's length and finiteness only: values outside the limits pass
+    /// (for FK of arbitrary configurations and start points that are clamped later).
+    pub fn check_joints_ignoring_limits(&self, q: &[f64]) -> Result<()> {
+        self.check_joints_with(q, false)
+    }
+
+    fn check_joints_with(&self, q: &[f64], enforce_limits: bool) -> Result<()> {
         if q.len() != self.dof() {
             return Err(Error::JointCount {
                 expected: self.dof(),
@@ -556,7 +580,7 @@ impl Robot {
             }
             // A tiny tolerance absorbs degree/radian round-off at the limits.
             let tol = 1e-12 * (1.0 + j.lower.abs().max(j.upper.abs()));
-            if !allow_outside_limits && (v < j.lower - tol || v > j.upper + tol) {
+            if enforce_limits && (v < j.lower - tol || v > j.upper + tol) {
                 return Err(Error::OutsideLimits {
                     index: i,
                     name: j.name.clone(),
