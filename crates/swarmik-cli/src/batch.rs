@@ -19,7 +19,7 @@ use std::io::{BufRead, Write};
 use std::path::Path;
 use std::process::ExitCode;
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
-use swarmik::solve::{SolveReport, Solver};
+use swarmik::{SolveReport, Solver};
 
 /// Lines per chunk: large enough that the end of a chunk (one thread finishing its last
 /// target while the other waits) costs little, small enough to keep memory flat.
@@ -85,7 +85,7 @@ fn solve_line(
 ) -> Result<SolveReport> {
     let v: Value = serde_json::from_str(line).context("malformed JSON")?;
     let goal = crate::targets::goal_from_json(robot, &v)?;
-    Ok(solver.solve(robot, &goal, swarmik::seed::batch_item(seed, n as u64 - 1))?)
+    Ok(solver.solve_seeded(robot, &goal, swarmik::seed::batch_item(seed, n as u64 - 1))?)
 }
 
 fn solve_chunk(

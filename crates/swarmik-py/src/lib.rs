@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 /// Names of the built-in robots.
 #[pyfunction]
 fn builtin_robots() -> Vec<&'static str> {
-    swarmik::robots::builtin_names()
+    swarmik::model::builtin_names()
 }
 
 /// The compiled module `swarmik._swarmik`, re-exported by the `swarmik` package.

@@ -27,13 +27,13 @@ pub enum Source {
 impl Source {
     fn build(&self) -> swarmik::Result<swarmik::Robot> {
         match self {
-            Source::Builtin(n) => swarmik::robots::builtin(n),
+            Source::Builtin(n) => swarmik::model::builtin(n),
             Source::RobotFile { text, file } => {
-                swarmik::robots::RobotFile::parse(text, file)?.build()
+                swarmik::model::RobotFile::parse(text, file)?.build()
             }
             Source::Urdf { text, base, tips } => {
                 let t: Vec<&str> = tips.iter().map(String::as_str).collect();
-                swarmik::urdf::from_str(text, base, &t)
+                swarmik::model::urdf::from_str(text, base, &t)
             }
         }
     }

@@ -8,7 +8,7 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use rayon::prelude::*;
 use std::sync::{Arc, OnceLock};
 use swarmik::goal::Goal;
-use swarmik::solve::{SolveReport, Solver, SolverConfig};
+use swarmik::{SolveReport, Solver, SolverConfig};
 
 /// The result of one solve.
 #[pyclass(name = "Solution", module = "swarmik", frozen)]
@@ -63,12 +63,12 @@ impl PySolution {
     /// Why the solve stopped (``goal_reached``, ``timeout``, ``max_iterations``, ...).
     #[getter]
     fn stop(&self) -> String {
-        self.rep.stop.clone()
+        self.rep.stop.to_string()
     }
     /// The algorithm that ran.
     #[getter]
     fn algorithm(&self) -> String {
-        self.rep.algorithm.clone()
+        self.rep.algorithm.to_string()
     }
     /// The seed of this solve.
     #[getter]
@@ -213,7 +213,7 @@ fn to_toml(v: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
 }
 
 fn set(t: &mut toml::Table, key: &str, v: toml::Value) -> PyResult<()> {
-    swarmik::solve::set_path(t, key, v).map_err(to_py)
+    swarmik::ik::solve::set_path(t, key, v).map_err(to_py)
 }
 
 /// The default solver of ``swarmik.ik`` (built once).
@@ -243,7 +243,9 @@ fn solve_one(
     let goal = goals(r, p, position_only, false)?
         .pop()
         .ok_or_else(|| crate::errors::bad_target("no target given"))?;
-    let rep = py.detach(|| solver.solve(r, &goal, seed)).map_err(to_py)?;
+    let rep = py
+        .detach(|| solver.solve_seeded(r, &goal, seed))
+        .map_err(to_py)?;
     Ok(PySolution { rep })
 }
 
@@ -260,19 +262,18 @@ fn solve_all(
     goals
         .par_iter()
         .enumerate()
-        .map(|(i, g)| solver.solve(robot, g, swarmik::seed::batch_item(seed, first + i as u64)))
+        .map(|(i, g)| {
+            solver.solve_seeded(robot, g, swarmik::seed::batch_item(seed, first + i as u64))
+        })
         .collect()
 }
 
-fn track_config(
-    solver: &Solver,
-    robot: &swarmik::Robot,
-) -> PyResult<swarmik::refine::ValidRefineConfig> {
+fn track_config(solver: &Solver) -> PyResult<swarmik::lm::ValidRefineConfig> {
     let cfg = solver.config();
-    let mut rc = cfg.refine.clone();
-    rc.position_tolerance = Some(cfg.tolerances.position_in(robot.unit()));
-    rc.orientation_tolerance = cfg.tolerances.orientation_rad;
-    rc.check().map_err(to_py)
+    cfg.refine
+        .check()
+        .and_then(|rc| rc.with_tolerances(cfg.tolerances))
+        .map_err(to_py)
 }
 
 #[pymethods]
@@ -348,7 +349,7 @@ impl PySolver {
     /// The algorithm's name.
     #[getter]
     fn algorithm(&self) -> String {
-        self.inner.config().algorithm.clone()
+        self.inner.config().algorithm.to_string()
     }
 
     /// (position tolerance in metres, orientation tolerance in radians).
@@ -470,7 +471,7 @@ impl PySolver {
             t.push(rep.time_us);
             ok.push(rep.success);
             seeds.push(rep.seed);
-            stop.push(rep.stop);
+            stop.push(rep.stop.to_string());
         }
         use numpy::IntoPyArray;
         Ok(PyBatch {
@@ -556,14 +557,14 @@ impl PySolver {
         let p = crate::arrays::poses(r, poses, true)?;
         let gs = goals(r, p, position_only, true)?;
         let q0 = start.map(|s| joints(r, &s)).transpose()?;
-        let rc = track_config(&self.inner, r)?;
-        let tc = swarmik::track::TrackConfig {
+        let rc = track_config(&self.inner)?;
+        let tc = swarmik::ik::TrackConfig {
             max_step,
             seed,
             ..Default::default()
         };
         let rep = py
-            .detach(|| swarmik::track::track(r, &gs, &rc, &tc, q0.as_deref()))
+            .detach(|| swarmik::ik::track(r, &gs, &rc, &tc, q0.as_deref()))
             .map_err(to_py)?;
         let (n, dof, ne) = (rep.poses.len(), r.dof(), r.end_effectors().len());
         let q: Vec<f64> = rep.poses.iter().flat_map(|p| p.q.iter().copied()).collect();
@@ -624,5 +625,5 @@ pub fn batch_seed(seed: u64, index: u64) -> u64 {
 /// Every valid ``algorithm`` name.
 #[pyfunction]
 pub fn algorithms() -> Vec<String> {
-    swarmik::solve::algorithm_names()
+    swarmik::Algorithm::names()
 }
