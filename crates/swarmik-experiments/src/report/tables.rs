@@ -1,272 +1,28 @@
-//! Tables (Markdown and CSV) and plots, built only from an experiment folder's records.
-//!
-//! Layout follows the paper: robots × parameter values with the rows *Average (Std)*,
-//! *Minimum*, *Iteration* (Tables 7–9, 11–13), success rates where the paper's Tables 10 and 14
-//! have a figure our copy does not define, Minimum/Average/Std/Iteration for Tables 15 and 17,
-//! a documented ranking for Table 16 and the identified joints for Table 18. *Iteration* is the
-//! mean iteration of the last improvement of the global best.
+//! The tables of the report, each built as Markdown and CSV: Tables 7–18 in the paper's
+//! layout, the ranking, the comparisons and the side by side with the paper.
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
 
 use crate::config::{display_algorithm, Cell, ExperimentConfig, ExperimentKind, MUTATION_PAIRS};
-use crate::error::{Error, Result};
-use crate::paper::{paper_tables, Column as PaperColumn, PaperTable};
-use crate::plots;
+use crate::paper::{Column as PaperColumn, PaperTable};
 use crate::record::RunRecord;
-use crate::runner::{load, Loaded};
-use crate::stats::{self, mann_whitney, wilson, Quartiles, Z95};
+use crate::stats::{self, mann_whitney};
 
-/// The paper's value for runs that "escape stagnation yet fail to reach the global minimum".
-pub const PAPER_ESCAPED_VALUE: f64 = 5.5;
-
-/// How to report.
-#[derive(Clone, Debug)]
-pub struct ReportOptions {
-    /// The paper's averaging rule: a failed run the executor flagged `escaped_but_failed` counts
-    /// with this fitness ([`PAPER_ESCAPED_VALUE`] in the paper). `None` (default): off.
-    pub escaped_value: Option<f64>,
-    /// Draw SVG plots.
-    pub svg: bool,
-    /// Draw PNG plots.
-    pub png: bool,
-}
-
-impl Default for ReportOptions {
-    fn default() -> Self {
-        ReportOptions {
-            escaped_value: None,
-            svg: true,
-            png: true,
-        }
-    }
-}
-
-/// The files a report wrote.
-#[derive(Clone, Debug, Default)]
-pub struct ReportPaths {
-    /// `tables.md`: every table.
-    pub markdown: PathBuf,
-    /// The CSV files (one per table, plus `cells.csv` with every statistic of every cell).
-    pub csv: Vec<PathBuf>,
-    /// The plot files (SVG and/or PNG).
-    pub plots: Vec<PathBuf>,
-    /// Problems met while reading the records.
-    pub warnings: Vec<String>,
-}
-
-/// Statistics of one cell's runs.
-#[derive(Clone, Debug)]
-pub struct CellStats {
-    /// Runs present.
-    pub n: usize,
-    /// Mean final fitness (after the optional escaped-run rule).
-    pub mean: f64,
-    /// Sample standard deviation of the final fitness.
-    pub std: f64,
-    /// Smallest final fitness.
-    pub min: f64,
-    /// Largest final fitness.
-    pub max: f64,
-    /// Quartiles of the final fitness.
-    pub quartiles: Quartiles,
-    /// Mean iteration of the last improvement of the global best.
-    pub iteration: f64,
-    /// Runs that met both tolerances.
-    pub successes: usize,
-    /// 95 % Wilson interval of the success rate.
-    pub success_ci: (f64, f64),
-    /// Mean iteration at which the tolerances were met, over the successful runs.
-    pub goal_iteration: Option<f64>,
-    /// Mean fitness evaluations.
-    pub evaluations: f64,
-    /// Mean wall time (ms).
-    pub time_ms: f64,
-}
-
-impl CellStats {
-    /// Success rate `successes / n`.
-    pub fn success_rate(&self) -> f64 {
-        if self.n == 0 {
-            f64::NAN
-        } else {
-            self.successes as f64 / self.n as f64
-        }
-    }
-}
-
-/// The fitness of a run as the tables count it.
-pub fn counted_fitness(rec: &RunRecord, opts: &ReportOptions) -> f64 {
-    match opts.escaped_value {
-        Some(v) if rec.outcome.escaped_but_failed && !rec.outcome.success => v,
-        _ => rec.outcome.final_fitness,
-    }
-}
-
-/// Statistics of a cell's runs.
-pub fn cell_stats(runs: &[&RunRecord], opts: &ReportOptions) -> CellStats {
-    let f: Vec<f64> = runs.iter().map(|r| counted_fitness(r, opts)).collect();
-    let it: Vec<f64> = runs
-        .iter()
-        .map(|r| r.outcome.last_improvement as f64)
-        .collect();
-    let successes = runs.iter().filter(|r| r.outcome.success).count();
-    let goals: Vec<f64> = runs
-        .iter()
-        .filter_map(|r| r.outcome.goal_iteration.map(|g| g as f64))
-        .collect();
-    let ev: Vec<f64> = runs.iter().map(|r| r.outcome.evaluations as f64).collect();
-    let tm: Vec<f64> = runs
-        .iter()
-        .map(|r| r.outcome.time_us as f64 / 1000.0)
-        .collect();
-    let sorted_min = f
-        .iter()
-        .copied()
-        .map(|x| if x.is_nan() { f64::INFINITY } else { x })
-        .fold(f64::INFINITY, f64::min);
-    CellStats {
-        n: runs.len(),
-        mean: stats::mean(&f),
-        std: stats::std_dev(&f),
-        min: if f.is_empty() { f64::NAN } else { sorted_min },
-        max: stats::quantile(&f, 1.0),
-        quartiles: Quartiles::of(&f),
-        iteration: stats::mean(&it),
-        successes,
-        success_ci: wilson(successes, runs.len(), Z95),
-        goal_iteration: (!goals.is_empty()).then(|| stats::mean(&goals)),
-        evaluations: stats::mean(&ev),
-        time_ms: stats::mean(&tm),
-    }
-}
-
-/// A number for a Markdown table: 5 significant digits, scientific outside [1e-3, 1e5).
-pub fn fmt_num(x: f64) -> String {
-    if x.is_nan() {
-        return "NaN".into();
-    }
-    if x.is_infinite() {
-        return if x > 0.0 { "inf".into() } else { "-inf".into() };
-    }
-    if x == 0.0 {
-        return "0".into();
-    }
-    let a = x.abs();
-    if (1e-3..1e5).contains(&a) {
-        let digits = (4 - a.log10().floor() as i32).max(0) as usize;
-        let s = format!("{x:.digits$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    } else {
-        format!("{x:.2e}")
-    }
-}
-
-/// A p-value: three decimals, scientific below 0.001.
-fn fmt_p(p: f64) -> String {
-    if p >= 1e-3 {
-        format!("{p:.3}")
-    } else {
-        format!("{p:.2e}")
-    }
-}
-
-/// A number for a CSV file: the shortest text that reads back to the same `f64`.
-fn csv_num(x: f64) -> String {
-    if x.is_nan() {
-        "NaN".into()
-    } else if x.is_infinite() {
-        if x > 0.0 { "inf" } else { "-inf" }.into()
-    } else {
-        format!("{x}")
-    }
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-fn csv_line(out: &mut String, fields: &[String]) {
-    let line: Vec<String> = fields.iter().map(|f| csv_field(f)).collect();
-    out.push_str(&line.join(","));
-    out.push('\n');
-}
-
-fn md_row(out: &mut String, fields: &[String]) {
-    let _ = writeln!(out, "| {} |", fields.join(" | "));
-}
-
-fn md_header(out: &mut String, fields: &[String]) {
-    md_row(out, fields);
-    md_row(out, &vec!["---".to_string(); fields.len()]);
-}
-
-/// The records of one folder, by cell key.
-struct Index<'a> {
-    config: &'a ExperimentConfig,
-    by_cell: BTreeMap<&'a str, Vec<&'a RunRecord>>,
-    opts: &'a ReportOptions,
-}
-
-impl<'a> Index<'a> {
-    fn new(loaded: &'a Loaded, opts: &'a ReportOptions) -> Self {
-        let mut by_cell: BTreeMap<&str, Vec<&RunRecord>> = BTreeMap::new();
-        for r in &loaded.records {
-            by_cell.entry(r.cell_key.as_str()).or_default().push(r);
-        }
-        Index {
-            config: &loaded.manifest.config,
-            by_cell,
-            opts,
-        }
-    }
-
-    fn runs(&self, cell: &Cell) -> &[&'a RunRecord] {
-        self.by_cell
-            .get(cell.key().as_str())
-            .map(|v| v.as_slice())
-            .unwrap_or(&[])
-    }
-
-    fn stats(&self, cell: &Cell) -> Option<CellStats> {
-        let runs = self.runs(cell);
-        (!runs.is_empty()).then(|| cell_stats(runs, self.opts))
-    }
-
-    fn fitness(&self, cell: &Cell) -> Vec<f64> {
-        self.runs(cell)
-            .iter()
-            .map(|r| counted_fitness(r, self.opts))
-            .collect()
-    }
-
-    fn find(&self, kind: ExperimentKind, robot: &str, f: impl Fn(&Cell) -> bool) -> Option<Cell> {
-        self.config
-            .cells_of(kind)
-            .into_iter()
-            .find(|c| c.robot == robot && f(c))
-    }
-}
+use super::cell_stats::*;
+use super::format::*;
+use super::index::Index;
+use super::*;
 
 /// A table both as Markdown and as CSV.
-struct Table {
-    name: String,
-    markdown: String,
-    csv: String,
+pub(super) struct Table {
+    pub(super) name: String,
+    pub(super) markdown: String,
+    pub(super) csv: String,
 }
 
-const DASH: &str = "–";
+pub(super) const DASH: &str = "–";
 
-fn n_note(s: &CellStats, runs: usize) -> String {
+pub(super) fn n_note(s: &CellStats, runs: usize) -> String {
     if s.n < runs {
         format!(" [n={}]", s.n)
     } else {
@@ -275,7 +31,7 @@ fn n_note(s: &CellStats, runs: usize) -> String {
 }
 
 /// Tables 7–9 / 11–13: for each fixed value a robots × swept-values table.
-fn sweep_tables(ix: &Index<'_>, kind: ExperimentKind) -> Vec<Table> {
+pub(super) fn sweep_tables(ix: &Index<'_>, kind: ExperimentKind) -> Vec<Table> {
     let cfg = ix.config;
     let (fixed, swept, fixed_name, swept_name, first_table, paper_fixed) = match kind {
         ExperimentKind::SweepC => (
@@ -365,7 +121,7 @@ fn sweep_tables(ix: &Index<'_>, kind: ExperimentKind) -> Vec<Table> {
 }
 
 /// Tables 10 / 14: success rate per cell, robots × fixed values as rows.
-fn success_table(ix: &Index<'_>, kind: ExperimentKind) -> Table {
+pub(super) fn success_table(ix: &Index<'_>, kind: ExperimentKind) -> Table {
     let cfg = ix.config;
     let (fixed, swept, fixed_name, swept_name, number) = match kind {
         ExperimentKind::SweepC => (&cfg.sweep_c_w, &cfg.sweep_c_values, "w", "c", 10),
@@ -435,7 +191,7 @@ fn success_table(ix: &Index<'_>, kind: ExperimentKind) -> Table {
 }
 
 /// Minimum / Average / Std / Iteration for a list of algorithms (Tables 15 and 17).
-fn algorithm_table(
+pub(super) fn algorithm_table(
     ix: &Index<'_>,
     kind: ExperimentKind,
     algorithms: &[&str],
@@ -539,7 +295,7 @@ pub fn rank_variants(fitness: &[Vec<f64>]) -> RobotRanking {
     RobotRanking { mean_rank, place }
 }
 
-fn ranking_table(ix: &Index<'_>) -> Table {
+pub(super) fn ranking_table(ix: &Index<'_>) -> Table {
     let cfg = ix.config;
     let variants: Vec<String> = (1..=13).map(|i| format!("pso{i}")).collect();
     let per_robot: Vec<RobotRanking> = cfg
@@ -613,7 +369,7 @@ fn ranking_table(ix: &Index<'_>) -> Table {
 }
 
 /// Table 17 companion: success rates, medians and a Mann–Whitney U test per pair.
-fn comparison_table(ix: &Index<'_>) -> Table {
+pub(super) fn comparison_table(ix: &Index<'_>) -> Table {
     let cfg = ix.config;
     let mut md = String::from(
         "### Table 17 companion — mutation against its base algorithm\n\n\
@@ -718,7 +474,7 @@ fn comparison_table(ix: &Index<'_>) -> Table {
     }
 }
 
-fn joint_text(v: f64, prismatic: bool) -> String {
+pub(super) fn joint_text(v: f64, prismatic: bool) -> String {
     if prismatic {
         format!("{v:.3} mm")
     } else {
@@ -726,7 +482,7 @@ fn joint_text(v: f64, prismatic: bool) -> String {
     }
 }
 
-fn best_run<'a>(runs: &[&'a RunRecord], opts: &ReportOptions) -> Option<&'a RunRecord> {
+pub(super) fn best_run<'a>(runs: &[&'a RunRecord], opts: &ReportOptions) -> Option<&'a RunRecord> {
     runs.iter().copied().min_by(|a, b| {
         let fa = counted_fitness(a, opts);
         let fb = counted_fitness(b, opts);
@@ -736,7 +492,7 @@ fn best_run<'a>(runs: &[&'a RunRecord], opts: &ReportOptions) -> Option<&'a RunR
 }
 
 /// Table 18: the joints of the best run (smallest final fitness) of MuPSO and of SPSO.
-fn identify_table(ix: &Index<'_>) -> Table {
+pub(super) fn identify_table(ix: &Index<'_>) -> Table {
     let cfg = ix.config;
     let mut md = String::from(
         "### Table 18 — joints identified for the ideal targets, MuPSO (PSO)\n\n\
@@ -854,7 +610,8 @@ fn identify_table(ix: &Index<'_>) -> Table {
 }
 
 /// What differs between the paper's protocol and ours (printed above the side-by-side tables).
-const PROTOCOL_NOTE: &str = "Our copy of the paper has no equations, so several parts of the \
+pub(super) const PROTOCOL_NOTE: &str =
+    "Our copy of the paper has no equations, so several parts of the \
 protocol are reconstructions (spec, marked OURS): the fitness `e_p + λ·e_R`, the swarm size, \
 the joint-limit handling (hard box by default; the paper's out-of-range penalty is inferred), \
 the MLDIW knots, the exponents of Eqs. 15–17, the mutation rule, which MLDIW/NLDIW and which \
@@ -862,7 +619,7 @@ the MLDIW knots, the exponents of Eqs. 15–17, the mutation rule, which MLDIW/N
 tolerances, and *Iteration* is read as the iteration of the last improvement of the global \
 best. Compare orders of magnitude and trends, not digits.";
 
-fn paper_column_cell(
+pub(super) fn paper_column_cell(
     ix: &Index<'_>,
     t: &PaperTable,
     robot: &str,
@@ -887,7 +644,7 @@ fn paper_column_cell(
 }
 
 /// Side by side with the paper's numbers: `ours / paper` for Average, Minimum and Iteration.
-fn paper_comparison(ix: &Index<'_>, tables: &[PaperTable]) -> Option<Table> {
+pub(super) fn paper_comparison(ix: &Index<'_>, tables: &[PaperTable]) -> Option<Table> {
     let cfg = ix.config;
     let chosen: Vec<&PaperTable> = tables
         .iter()
@@ -996,80 +753,9 @@ fn paper_comparison(ix: &Index<'_>, tables: &[PaperTable]) -> Option<Table> {
     })
 }
 
-/// `cells.csv`: every statistic of every cell.
-fn cells_csv(ix: &Index<'_>) -> String {
-    let mut csv = String::new();
-    csv_line(
-        &mut csv,
-        &[
-            "robot",
-            "algorithm",
-            "params",
-            "target",
-            "runs",
-            "mean",
-            "std",
-            "min",
-            "q1",
-            "median",
-            "q3",
-            "max",
-            "iteration",
-            "successes",
-            "success_rate",
-            "wilson_low",
-            "wilson_high",
-            "goal_iteration",
-            "evaluations",
-            "time_ms",
-        ]
-        .map(String::from),
-    );
-    for cell in ix.config.cells() {
-        let Some(s) = ix.stats(&cell) else {
-            continue;
-        };
-        let params: Vec<String> = cell
-            .params
-            .iter()
-            .map(|(k, v)| format!("{k}={v}"))
-            .collect();
-        csv_line(
-            &mut csv,
-            &[
-                cell.robot.clone(),
-                cell.algorithm.clone(),
-                params.join(";"),
-                format!("{:?}", cell.target).to_lowercase(),
-                s.n.to_string(),
-                csv_num(s.mean),
-                csv_num(s.std),
-                csv_num(s.min),
-                csv_num(s.quartiles.q1),
-                csv_num(s.quartiles.median),
-                csv_num(s.quartiles.q3),
-                csv_num(s.max),
-                csv_num(s.iteration),
-                s.successes.to_string(),
-                csv_num(s.success_rate()),
-                csv_num(s.success_ci.0),
-                csv_num(s.success_ci.1),
-                s.goal_iteration.map_or(String::new(), csv_num),
-                csv_num(s.evaluations),
-                csv_num(s.time_ms),
-            ],
-        );
-    }
-    csv
-}
-
-fn write(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).map_err(|e| Error::io("cannot write", path, e))
-}
-
 /// Statistics of one table row of a w × c sweep: the cells at fixed value `fv` (w for
 /// sweep-c, c for sweep-w) and each swept value, `None` where no cell was run.
-fn sweep_row_stats(
+pub(super) fn sweep_row_stats(
     ix: &Index<'_>,
     kind: ExperimentKind,
     robot: &str,
@@ -1090,273 +776,4 @@ fn sweep_row_stats(
             .and_then(|cell| ix.stats(&cell))
         })
         .collect()
-}
-
-/// Curves of a cell's runs (those that recorded one), with their stride.
-fn curves(ix: &Index<'_>, cell: &Cell) -> (usize, Vec<Vec<f64>>) {
-    let runs = ix.runs(cell);
-    let stride = runs.first().map_or(1, |r| r.outcome.curve_stride.max(1));
-    let curves = runs
-        .iter()
-        .filter(|r| r.outcome.curve_stride.max(1) == stride)
-        .filter_map(|r| r.outcome.curve.clone())
-        .filter(|c| !c.is_empty())
-        .collect();
-    (stride, curves)
-}
-
-fn draw_plots(ix: &Index<'_>, dir: &Path, opts: &ReportOptions) -> Result<Vec<PathBuf>> {
-    let mut out = Vec::new();
-    if !opts.svg && !opts.png {
-        return Ok(out);
-    }
-    let formats = plots::Formats {
-        svg: opts.svg,
-        png: opts.png,
-    };
-    std::fs::create_dir_all(dir).map_err(|e| Error::io("cannot create folder", dir, e))?;
-    let cfg = ix.config;
-    for robot in &cfg.robots {
-        let groups: Vec<(ExperimentKind, Vec<String>)> = vec![
-            (
-                ExperimentKind::Adaptive,
-                (1..=13).map(|i| format!("pso{i}")).collect(),
-            ),
-            (
-                ExperimentKind::Mutation,
-                MUTATION_PAIRS
-                    .iter()
-                    .flat_map(|(a, b)| [a.to_string(), b.to_string()])
-                    .collect(),
-            ),
-        ];
-        for (kind, algs) in groups {
-            if !cfg.experiments.contains(&kind) {
-                continue;
-            }
-            let cells: Vec<(String, Cell)> = algs
-                .iter()
-                .filter_map(|a| {
-                    ix.find(kind, robot, |c| &c.algorithm == a)
-                        .map(|c| (display_algorithm(a), c))
-                })
-                .collect();
-            let mut stride = 1;
-            let series: Vec<(String, Vec<Vec<f64>>)> = cells
-                .iter()
-                .map(|(n, c)| {
-                    let (s, cv) = curves(ix, c);
-                    if !cv.is_empty() {
-                        stride = s;
-                    }
-                    (n.clone(), cv)
-                })
-                .filter(|(_, c)| !c.is_empty())
-                .collect();
-            if !series.is_empty() {
-                out.extend(plots::convergence(
-                    &dir.join(format!("convergence_{}_{robot}", kind.name())),
-                    &format!("{robot}: best fitness per iteration (median, IQR)"),
-                    &series,
-                    stride,
-                    formats,
-                )?);
-            }
-            let boxes: Vec<(String, Vec<f64>)> = cells
-                .iter()
-                .map(|(n, c)| (n.clone(), ix.fitness(c)))
-                .filter(|(_, f)| !f.is_empty())
-                .collect();
-            if !boxes.is_empty() {
-                out.extend(plots::boxplot(
-                    &dir.join(format!("box_{}_{robot}", kind.name())),
-                    &format!("{robot}: final fitness"),
-                    &boxes,
-                    formats,
-                )?);
-            }
-        }
-        for kind in [ExperimentKind::SweepC, ExperimentKind::SweepW] {
-            if !cfg.experiments.contains(&kind) {
-                continue;
-            }
-            let (ws, cs) = if kind == ExperimentKind::SweepC {
-                (&cfg.sweep_c_w, &cfg.sweep_c_values)
-            } else {
-                (&cfg.sweep_w_values, &cfg.sweep_w_c)
-            };
-            let grid = |f: &dyn Fn(&CellStats) -> f64| -> Vec<Vec<Option<f64>>> {
-                ws.iter()
-                    .map(|&w| {
-                        cs.iter()
-                            .map(|&c| {
-                                ix.find(kind, robot, |cell| {
-                                    cell.param("w") == Some(w) && cell.param("c1") == Some(c)
-                                })
-                                .and_then(|cell| ix.stats(&cell))
-                                .map(|s| f(&s))
-                            })
-                            .collect()
-                    })
-                    .collect()
-            };
-            let wl: Vec<String> = ws.iter().map(|w| format!("{w:?}")).collect();
-            let cl: Vec<String> = cs.iter().map(|c| format!("{c:?}")).collect();
-            let success = grid(&|s| s.success_rate());
-            if success.iter().flatten().any(Option::is_some) {
-                out.extend(plots::heatmap(
-                    &dir.join(format!("heatmap_{}_success_{robot}", kind.name())),
-                    &format!("{robot}: success rate"),
-                    &cl,
-                    &wl,
-                    &success,
-                    "c",
-                    "w",
-                    false,
-                    formats,
-                )?);
-                let median = grid(&|s| s.quartiles.median);
-                out.extend(plots::heatmap(
-                    &dir.join(format!("heatmap_{}_median_{robot}", kind.name())),
-                    &format!("{robot}: log10 median final fitness"),
-                    &cl,
-                    &wl,
-                    &median,
-                    "c",
-                    "w",
-                    true,
-                    formats,
-                )?);
-            }
-        }
-    }
-    Ok(out)
-}
-
-/// Writes `tables.md`, the CSV files and the plots (in `plots/`) into `dir`, from its records.
-pub fn report(dir: &Path, opts: &ReportOptions) -> Result<ReportPaths> {
-    let loaded = load(dir)?;
-    let ix = Index::new(&loaded, opts);
-    let cfg = ix.config;
-    let mut tables = Vec::new();
-    for kind in &cfg.experiments {
-        match kind {
-            ExperimentKind::SweepC | ExperimentKind::SweepW => {
-                tables.extend(sweep_tables(&ix, *kind));
-                tables.push(success_table(&ix, *kind));
-            }
-            ExperimentKind::Adaptive => {
-                let algs: Vec<String> = (1..=13).map(|i| format!("pso{i}")).collect();
-                let algs: Vec<&str> = algs.iter().map(String::as_str).collect();
-                tables.push(algorithm_table(
-                    &ix,
-                    *kind,
-                    &algs,
-                    &format!(
-                        "Table 15 — PSO1–PSO13, w from {} to {}",
-                        cfg.adaptive_w_start, cfg.adaptive_w_end
-                    ),
-                    "adaptive",
-                ));
-                tables.push(ranking_table(&ix));
-            }
-            ExperimentKind::Mutation => {
-                let algs: Vec<&str> = MUTATION_PAIRS.iter().flat_map(|(a, b)| [*a, *b]).collect();
-                tables.push(algorithm_table(
-                    &ix,
-                    *kind,
-                    &algs,
-                    "Table 17 — mutation against its base algorithm",
-                    "mutation",
-                ));
-                tables.push(comparison_table(&ix));
-            }
-            ExperimentKind::Identify => tables.push(identify_table(&ix)),
-        }
-    }
-    if let Some(t) = paper_comparison(&ix, &paper_tables()?) {
-        tables.push(t);
-    }
-    let mut paths = ReportPaths {
-        warnings: loaded.warnings.clone(),
-        ..Default::default()
-    };
-    let present = loaded.records.len();
-    let total = loaded.manifest.total_runs;
-    let mut md = format!(
-        "# Experiment report\n\n\
-         Configuration fingerprint `{}`; {} robots; {} runs per cell; T = {}; swarm {}; \
-         master seed {}; targets: {}.\n\n\
-         Runs present: {present} of {total}{}.\n\n\
-         Fitness statistics use the final best fitness of each run{}. *Iteration* is the mean \
-         iteration of the last improvement of the global best. `[n=k]` marks a cell with fewer \
-         runs than configured.\n\n",
-        loaded.manifest.fingerprint,
-        cfg.robots.len(),
-        cfg.runs,
-        cfg.iterations,
-        cfg.swarm,
-        cfg.master_seed,
-        if cfg.random_targets {
-            "a fresh reachable target per run (identify: ideal)"
-        } else {
-            "ideal (FK of the ideal joints)"
-        },
-        if present < total { " — incomplete" } else { "" },
-        match opts.escaped_value {
-            Some(v) => format!(
-                "; the paper's rule is ON: failed runs flagged as having escaped stagnation count as {v}"
-            ),
-            None => String::new(),
-        },
-    );
-    for t in &tables {
-        md.push_str(&t.markdown);
-        let p = dir.join(format!("{}.csv", t.name));
-        write(&p, &t.csv)?;
-        paths.csv.push(p);
-    }
-    let p = dir.join("cells.csv");
-    write(&p, &cells_csv(&ix))?;
-    paths.csv.push(p);
-    paths.markdown = dir.join("tables.md");
-    write(&paths.markdown, &md)?;
-    paths.plots = draw_plots(&ix, &dir.join("plots"), opts)?;
-    Ok(paths)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn numbers_format_like_the_paper() {
-        assert_eq!(fmt_num(1.19993), "1.1999");
-        assert_eq!(fmt_num(74.8), "74.8");
-        assert_eq!(fmt_num(3000.0), "3000");
-        assert_eq!(fmt_num(6.1e-9), "6.10e-9");
-        assert_eq!(fmt_num(0.015589), "0.015589");
-        assert_eq!(fmt_num(f64::INFINITY), "inf");
-        assert_eq!(fmt_num(0.0), "0");
-    }
-
-    #[test]
-    fn ranking_rule_by_hand() {
-        // A: 1, 2   B: 3, 4   C: 2, 5  → pooled ranks A 1, 2.5; B 4, 5; C 2.5, 6
-        // mean ranks A 1.75, B 4.5, C 4.25 → places A 1, C 2, B 3
-        let r = rank_variants(&[vec![1.0, 2.0], vec![3.0, 4.0], vec![2.0, 5.0]]);
-        assert_eq!(r.mean_rank, vec![1.75, 4.5, 4.25]);
-        assert_eq!(r.place, vec![1.0, 3.0, 2.0]);
-        // ties: equal samples share the place
-        let r = rank_variants(&[vec![1.0], vec![1.0], vec![0.5], vec![]]);
-        assert_eq!(r.place[..3], [2.5, 2.5, 1.0]);
-        assert!(r.place[3].is_nan());
-    }
-
-    #[test]
-    fn csv_fields_are_quoted() {
-        assert_eq!(csv_field("a,b"), "\"a,b\"");
-        assert_eq!(csv_field("x\"y"), "\"x\"\"y\"");
-        assert_eq!(csv_field("plain"), "plain");
-    }
 }
