@@ -15,6 +15,7 @@
 //! ```
 
 mod aligned;
+pub mod analytic;
 pub mod bench_ik;
 #[macro_use]
 mod cpu;
