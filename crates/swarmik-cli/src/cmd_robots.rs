@@ -32,6 +32,7 @@ pub fn run(a: RobotsArgs) -> Result<ExitCode> {
                         "name": j.name, "type": j.kind.as_str(), "lower": j.lower, "upper": j.upper,
                     })).collect::<Vec<_>>(),
                     "ideal_joints": r.ideal_joints(),
+                    "family": family_json(r),
                     "description": r.description(),
                 })
             })
@@ -48,6 +49,7 @@ pub fn run(a: RobotsArgs) -> Result<ExitCode> {
             r.unit(),
             ees.join(", ")
         );
+        println!("    family: {}", family_text(r));
         for j in r.joints() {
             let (lo, hi, u) = match j.kind {
                 swarmik::kinematics::JointKind::Revolute => {
@@ -63,4 +65,36 @@ pub fn run(a: RobotsArgs) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The kinematic family of a robot for the listing (`docs/analytic.md`).
+fn family_text(r: &swarmik::Robot) -> String {
+    match swarmik::analytic::detect(r) {
+        Ok(d) => {
+            let how = if d.family.closed_form() {
+                "closed form"
+            } else {
+                "solved numerically"
+            };
+            let how = if d.family.closed_form() && swarmik::analytic::AnalyticIk::new(r).is_err() {
+                "solved numerically (a prismatic joint)"
+            } else {
+                how
+            };
+            format!("{} — {} ({how})", d.label(), d.family.describe())
+        }
+        Err(why) => format!("none ({why})"),
+    }
+}
+
+/// The family as JSON: `{"name", "reversed", "closed_form"}` or `{"none": reason}`.
+fn family_json(r: &swarmik::Robot) -> serde_json::Value {
+    match swarmik::analytic::detect(r) {
+        Ok(d) => json!({
+            "name": d.family.name(),
+            "reversed": d.reversed,
+            "closed_form": swarmik::analytic::AnalyticIk::new(r).is_ok(),
+        }),
+        Err(why) => json!({ "none": why.to_string() }),
+    }
 }

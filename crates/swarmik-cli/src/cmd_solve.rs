@@ -40,8 +40,9 @@ pub struct SolveArgs {
 /// Solver options shared by `solve` and `track`.
 #[derive(Args, Clone)]
 pub struct SolverArgs {
-    /// Algorithm: hybrid (default: swarm + Levenberg–Marquardt), lm, spso, pso1..pso13,
-    /// mupso, mu-mldiw, mu-nldiw, ldiw, nldiw, mldiw (append -lit for w 0.9→0.4).
+    /// Algorithm: hybrid (default: swarm + Levenberg–Marquardt), lm, analytic (closed form
+    /// where the robot's family allows it, else hybrid), spso, pso1..pso13, mupso, mu-mldiw,
+    /// mu-nldiw, ldiw, nldiw, mldiw (append -lit for w 0.9→0.4).
     #[arg(long)]
     pub algorithm: Option<String>,
     /// Swarm size.
@@ -212,6 +213,9 @@ fn print_human(robot: &swarmik::Robot, r: &SolveReport) {
         robot.unit(),
         r.algorithm
     );
+    if !r.method.is_empty() {
+        println!("method: {}", r.method);
+    }
     println!("success: {}   stop: {}", r.success, r.stop);
     let js: Vec<String> = r
         .joints

@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
 
 /// Names of the non-swarm algorithms.
-pub const SOLVER_ALGORITHMS: [&str; 2] = ["hybrid", "lm"];
+pub const SOLVER_ALGORITHMS: [&str; 3] = ["hybrid", "lm", "analytic"];
 
 /// Every valid `algorithm` value.
 pub fn algorithm_names() -> Vec<String> {
@@ -88,7 +88,7 @@ impl SolverConfig {
     pub fn for_algorithm(algorithm: &str) -> Result<SolverConfig> {
         let name = algorithm.trim().to_ascii_lowercase();
         let swarm = match name.as_str() {
-            "hybrid" => SwarmConfig {
+            "hybrid" | "analytic" => SwarmConfig {
                 swarm_size: 20,
                 iterations: 30,
                 ..SwarmConfig::default()
@@ -217,6 +217,11 @@ pub struct SolveReport {
     pub algorithm: String,
     /// The seed.
     pub seed: u64,
+    /// How the answer was found: `closed form: FAMILY` (see `docs/analytic.md`), or
+    /// `numerical: REASON` when the closed form was asked for (`analytic`, or all solutions)
+    /// but does not apply; empty otherwise.
+    #[serde(skip_serializing_if = "String::is_empty", default)]
+    pub method: String,
     /// Distinct solutions when more than one was asked for (sorted; see `docs/solve.md`).
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub solutions: Vec<Solution>,
@@ -312,8 +317,28 @@ impl Solver {
             self.cfg.tolerances,
         )?;
         let mut ws = obj.workspace();
-        let mut rep = match self.cfg.algorithm.as_str() {
-            "hybrid" => self.hybrid(&obj, &mut ws, seed, start)?,
+        // The closed form, where the robot's family allows it: for `analytic`, and for all
+        // solutions with the hybrid or LM.
+        let mut method = String::new();
+        let alg = self.cfg.algorithm.as_str();
+        if alg == "analytic" || (self.cfg.solutions == 0 && matches!(alg, "hybrid" | "lm")) {
+            match crate::analytic::solve_goal(robot, goal) {
+                Ok((det, set)) if !set.solutions.is_empty() => {
+                    let mut rep = self.closed_form_report(&obj, &mut ws, det, set, seed);
+                    rep.time_us = start.elapsed().as_secs_f64() * 1e6;
+                    return Ok(rep);
+                }
+                Ok((det, _)) => {
+                    method = format!(
+                        "numerical: the closed form ({}) finds no solution inside the limits",
+                        det.label()
+                    )
+                }
+                Err(why) => method = format!("numerical: {why}"),
+            }
+        }
+        let mut rep = match alg {
+            "hybrid" | "analytic" => self.hybrid(&obj, &mut ws, seed, start)?,
             "lm" => self.lm(&obj, &mut ws, seed, start)?,
             _ => {
                 let mut sc = self.cfg.swarm.clone();
@@ -331,6 +356,7 @@ impl Solver {
         if self.cfg.solutions != 1 {
             rep.solutions = self.more_solutions(&obj, &mut ws, &rep, seed, start)?;
         }
+        rep.method = method;
         rep.time_us = start.elapsed().as_secs_f64() * 1e6;
         Ok(rep)
     }
@@ -356,8 +382,69 @@ impl Solver {
             stop: String::new(),
             algorithm: self.cfg.algorithm.clone(),
             seed,
+            method: String::new(),
             solutions: Vec::new(),
         }
+    }
+
+    /// The report of a closed-form solve: every solution, nearest the start point first (by
+    /// the normalised distance of [`crate::solutions::normalised_distance`]).
+    fn closed_form_report(
+        &self,
+        obj: &PoseObjective<'_>,
+        ws: &mut PoseWorkspace,
+        det: crate::analytic::Detected,
+        set: crate::analytic::AnalyticSet,
+        seed: u64,
+    ) -> SolveReport {
+        let robot = obj.robot();
+        let reference = self.start_point(robot);
+        // Lifts of one branch (q ± 2π) tie in the wrap-aware distance; the plain distance
+        // then puts the lift nearest the reference first.
+        let plain =
+            |q: &[f64]| -> f64 { q.iter().zip(&reference).map(|(a, b)| (a - b).powi(2)).sum() };
+        let mut sols: Vec<(f64, f64, Vec<f64>)> = set
+            .solutions
+            .into_iter()
+            .map(|s| {
+                let d = crate::solutions::normalised_distance(robot, &s.q, &reference);
+                (d, plain(&s.q), s.q)
+            })
+            .collect();
+        sols.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let mut rep = self.report_from(obj, ws, &sols[0].2, seed);
+        rep.stop = if rep.success {
+            "goal_reached"
+        } else {
+            "tolerance_not_met"
+        }
+        .into();
+        rep.evaluations = set.candidates as u64;
+        rep.method = format!(
+            "closed form: {}{}",
+            det.label(),
+            if set.continuum {
+                " (singular: a continuum, one representative per branch)"
+            } else {
+                ""
+            }
+        );
+        if self.cfg.solutions != 1 {
+            let k = if self.cfg.solutions == 0 {
+                sols.len()
+            } else {
+                self.cfg.solutions.min(sols.len())
+            };
+            for (_, _, q) in sols.into_iter().take(k) {
+                let pr = obj.report(ws, &q);
+                rep.solutions.push(Solution {
+                    joints: q,
+                    position_error: pr.position_error,
+                    orientation_error: pr.orientation_error,
+                });
+            }
+        }
+        rep
     }
 
     fn start_point(&self, robot: &Robot) -> Vec<f64> {

@@ -311,3 +311,26 @@ impl AnalyticIk {
         }
     }
 }
+
+/// Every solution of a goal by the closed form, or why the closed form does not apply (the
+/// reason, for the caller's report). Applies to a robot with a closed-form family and a goal
+/// with one full-pose target and the solver's norm tolerances.
+pub fn solve_goal(
+    robot: &Robot,
+    goal: &crate::goal::Goal,
+) -> std::result::Result<(Detected, AnalyticSet), String> {
+    let ik = AnalyticIk::new(robot).map_err(|r| r.to_string())?;
+    let [t] = goal.targets.as_slice() else {
+        return Err("the goal has several targets".into());
+    };
+    if t.mode != crate::goal::GoalMode::FullPose {
+        return Err("a position-only target (the closed forms need a full pose)".into());
+    }
+    if t.axis_tolerance.is_some() {
+        return Err("per-axis tolerances (the closed forms solve the exact pose)".into());
+    }
+    Ok((
+        ik.detected(),
+        ik.solve(&t.pose, &AnalyticOptions::default()),
+    ))
+}
