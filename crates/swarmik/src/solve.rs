@@ -322,7 +322,13 @@ impl Solver {
         let mut method = String::new();
         let alg = self.cfg.algorithm.as_str();
         if alg == "analytic" || (self.cfg.solutions == 0 && matches!(alg, "hybrid" | "lm")) {
-            match crate::analytic::solve_goal(robot, goal) {
+            // One solution wanted: each branch once (its lift nearest the middle of the range).
+            let lifts = if self.cfg.solutions == 1 {
+                crate::analytic::Lifts::Nearest
+            } else {
+                crate::analytic::Lifts::All
+            };
+            match crate::analytic::solve_goal(robot, goal, lifts) {
                 Ok((det, set)) if !set.solutions.is_empty() => {
                     let mut rep = self.closed_form_report(&obj, &mut ws, det, set, seed);
                     rep.time_us = start.elapsed().as_secs_f64() * 1e6;

@@ -2,6 +2,8 @@
 //! model's own FK, branches compared with the numerical all-solutions search, perturbed
 //! geometry.
 
+#![allow(clippy::unwrap_used)]
+
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -155,4 +157,168 @@ fn nearest_lift_gives_one_per_branch() {
     assert_eq!(one.branches, 8);
     // ±2π ranges: 2 lifts for each of the 6 joints (a value exactly at ±π aside).
     assert_eq!(all.solutions.len(), 8 * 64);
+}
+
+/// A 6R arm from standard DH rows `(a, α, d)`, metres, joint limits ±π.
+fn dh_arm(rows: &[(f64, f64, f64); 6]) -> Robot {
+    let joints = (0..6)
+        .map(|i| Joint {
+            name: format!("j{i}"),
+            kind: JointKind::Revolute,
+            lower: -std::f64::consts::PI,
+            upper: std::f64::consts::PI,
+        })
+        .collect();
+    let segs = rows
+        .iter()
+        .enumerate()
+        .map(|(i, &(a, al, d))| {
+            Segment::dh_standard(
+                format!("s{i}"),
+                i.checked_sub(1),
+                a,
+                al,
+                d,
+                0.0,
+                Motion::Revolute(i),
+            )
+        })
+        .collect();
+    let ee = vec![EndEffectorSpec {
+        name: "tool".into(),
+        segment: 5,
+        tool: Frame::from_xyz_rpy([0.01, 0.02, 0.05], [0.1, -0.2, 0.3]),
+    }];
+    Robot::try_new("dh", LengthUnit::Metre, joints, segs, ee, Frame::IDENTITY).unwrap()
+}
+
+const H: f64 = std::f64::consts::FRAC_PI_2;
+/// UR5's standard DH table.
+const UR5: [(f64, f64, f64); 6] = [
+    (0.0, H, 0.089159),
+    (-0.425, 0.0, 0.0),
+    (-0.39225, 0.0, 0.0),
+    (0.0, H, 0.10915),
+    (0.0, -H, 0.09465),
+    (0.0, 0.0, 0.0823),
+];
+/// A spherical-wrist arm with a shoulder offset (ABB IRB140-like, metres).
+const IRB: [(f64, f64, f64); 6] = [
+    (0.07, -H, 0.352),
+    (0.36, 0.0, 0.0),
+    (0.0, -H, 0.0),
+    (0.0, H, 0.38),
+    (0.0, -H, 0.0),
+    (0.0, 0.0, 0.065),
+];
+/// A PUMA-like arm (axes 1, 2 intersect, spherical wrist).
+const PUMA: [(f64, f64, f64); 6] = [
+    (0.0, H, 0.0),
+    (0.4318, 0.0, 0.0),
+    (0.0203, -H, 0.15),
+    (0.0, H, 0.4318),
+    (0.0, -H, 0.0),
+    (0.0, 0.0, 0.0),
+];
+
+#[test]
+fn dh_families_every_branch_verified() {
+    for (rows, fam) in [
+        (UR5, Family::ThreeParallelTwoIntersecting),
+        (IRB, Family::SphericalTwoParallel),
+        (PUMA, Family::SphericalTwoIntersecting),
+    ] {
+        let r = dh_arm(&rows);
+        assert_eq!(detect(&r).unwrap().family, fam);
+        let mean = check_all_branches(&r, 200, 4);
+        assert!(mean >= 2.0, "{fam:?}: mean {mean}");
+    }
+}
+
+#[test]
+fn generic_arm_has_no_family() {
+    let r = dh_arm(&[
+        (0.1, 0.7, 0.3),
+        (0.4, -0.4, 0.05),
+        (0.3, 1.1, 0.02),
+        (0.05, 0.9, 0.3),
+        (0.02, -1.2, 0.04),
+        (0.01, 0.5, 0.1),
+    ]);
+    assert_eq!(detect(&r), Err(Refusal::NoFamily));
+    assert!(AnalyticIk::new(&r).is_err());
+}
+
+/// Every solution the dense numerical search (`find_solutions`: LM from 2000 random starts)
+/// finds is among the closed form's.
+#[test]
+fn no_branch_missing_that_the_numerical_search_finds() {
+    use swarmik::refine::RefineConfig;
+    use swarmik::solutions::{find_solutions, same_solution, SolutionsConfig};
+    for robot in [urdf("articulated6_big", "tool"), dh_arm(&UR5)] {
+        let ik = AnalyticIk::new(&robot).unwrap();
+        let cfg = RefineConfig::default().check().unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for _ in 0..3 {
+            let q = random_q(&robot, &mut rng);
+            let target = robot.fk(&q).unwrap()[0];
+            let goal = swarmik::goal::Goal::full_pose(vec![target]);
+            let numeric =
+                find_solutions(&robot, &goal, None, &cfg, &SolutionsConfig::default(), 3).unwrap();
+            let closed = ik.solve(&target, &AnalyticOptions::default());
+            assert!(!numeric.solutions.is_empty());
+            for s in &numeric.solutions {
+                assert!(
+                    closed
+                        .solutions
+                        .iter()
+                        .any(|c| same_solution(&robot, &c.q, &s.q, 1e-5)),
+                    "{}: numerical solution {:?} missing",
+                    robot.name(),
+                    s.q
+                );
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Perturbed geometry: the family is detected (and every answer verifies by FK, the
+    /// generating joints among them) or the arm is refused (the numerical path); never a
+    /// wrong answer.
+    #[test]
+    fn perturbed_geometry_never_gives_a_wrong_answer(
+        which in 0usize..3,
+        exp in -13.0..-3.0f64,
+        signs in proptest::collection::vec(-1.0..1.0f64, 18),
+        qs in proptest::collection::vec(-3.0..3.0f64, 6),
+    ) {
+        let base = [UR5, IRB, PUMA][which];
+        let eps = 10f64.powf(exp);
+        let mut rows = base;
+        for (i, r) in rows.iter_mut().enumerate() {
+            r.0 += eps * signs[3 * i];
+            r.1 += eps * signs[3 * i + 1];
+            r.2 += eps * signs[3 * i + 2];
+        }
+        let robot = dh_arm(&rows);
+        match AnalyticIk::new(&robot) {
+            Err(_) => prop_assert!(eps > 1e-8, "refused at perturbation {eps}"),
+            Ok(ik) => {
+                let target = robot.fk(&qs).unwrap()[0];
+                let set = ik.solve(&target, &AnalyticOptions::default());
+                for s in &set.solutions {
+                    let f = robot.fk(&s.q).unwrap()[0];
+                    let (pe, oe) = frame_error(&f, &target);
+                    prop_assert!(pe <= 1e-9 * robot.reach() && oe <= 1e-9, "{pe} {oe}");
+                }
+                prop_assert!(
+                    set.solutions.iter().any(|s| s.q.iter().zip(&qs).all(|(a, b)| (a - b).abs() < 1e-6)),
+                    "generating joints missing at perturbation {eps}"
+                );
+            }
+        }
+    }
 }

@@ -11,6 +11,9 @@
 //! URDF and any other segment description give the same form, base and tool transforms
 //! included.
 
+// Joint loops index several arrays in step.
+#![allow(clippy::needless_range_loop)]
+
 use super::subproblems::rot;
 use crate::kinematics::{JointKind, Motion, Robot};
 use crate::Frame;

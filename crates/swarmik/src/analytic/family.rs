@@ -220,22 +220,3 @@ pub fn detect6(chain: &Chain) -> Option<Detected> {
         (None, r) => pick(r, true),
     }
 }
-
-/// Pairwise relations of a chain's axes, for reports: `(i, j)` pairs (0-based) of consecutive
-/// or near-consecutive axes that intersect and that are parallel.
-pub fn relations(chain: &Chain) -> (Vec<(usize, usize)>, Vec<(usize, usize)>) {
-    let g = Geometry::new(chain);
-    let n = chain.dof();
-    let mut inter = Vec::new();
-    let mut par = Vec::new();
-    for i in 0..n {
-        for j in i + 1..n {
-            if g.intersect(i, j) {
-                inter.push((i, j));
-            } else if g.parallel(i, j) {
-                par.push((i, j));
-            }
-        }
-    }
-    (inter, par)
-}

@@ -263,6 +263,22 @@ impl AnalyticIk {
         set
     }
 
+    /// The solution nearest `reference` (plain Euclidean distance in joint space, each branch
+    /// lifted once, nearest the middle of its range), or `None` when the pose has none inside
+    /// the limits.
+    pub fn nearest(&self, target: &Frame, reference: &[f64]) -> Option<AnalyticSolution> {
+        let opts = AnalyticOptions {
+            lifts: Lifts::Nearest,
+            ..AnalyticOptions::default()
+        };
+        let dist =
+            |q: &[f64]| -> f64 { q.iter().zip(reference).map(|(a, b)| (a - b).powi(2)).sum() };
+        self.solve(target, &opts)
+            .solutions
+            .into_iter()
+            .min_by(|a, b| dist(&a.q).total_cmp(&dist(&b.q)))
+    }
+
     /// Calls `emit` with every lift of `q` (angles in (-π, π]) into the limits.
     fn lift(&self, q: &[f64; 6], mode: Lifts, mut emit: impl FnMut(Vec<f64>)) {
         // Per joint: the first in-range value and how many lifts (0 = none in range).
@@ -312,12 +328,14 @@ impl AnalyticIk {
     }
 }
 
-/// Every solution of a goal by the closed form, or why the closed form does not apply (the
-/// reason, for the caller's report). Applies to a robot with a closed-form family and a goal
-/// with one full-pose target and the solver's norm tolerances.
+/// Every solution of a goal by the closed form (joints with a range over 2π lifted as `lifts`
+/// says), or why the closed form does not apply (the reason, for the caller's report).
+/// Applies to a robot with a closed-form family and a goal with one full-pose target and the
+/// solver's norm tolerances.
 pub fn solve_goal(
     robot: &Robot,
     goal: &crate::goal::Goal,
+    lifts: Lifts,
 ) -> std::result::Result<(Detected, AnalyticSet), String> {
     let ik = AnalyticIk::new(robot).map_err(|r| r.to_string())?;
     let [t] = goal.targets.as_slice() else {
@@ -329,8 +347,9 @@ pub fn solve_goal(
     if t.axis_tolerance.is_some() {
         return Err("per-axis tolerances (the closed forms solve the exact pose)".into());
     }
-    Ok((
-        ik.detected(),
-        ik.solve(&t.pose, &AnalyticOptions::default()),
-    ))
+    let opts = AnalyticOptions {
+        lifts,
+        ..AnalyticOptions::default()
+    };
+    Ok((ik.detected(), ik.solve(&t.pose, &opts)))
 }
