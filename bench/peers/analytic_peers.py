@@ -95,8 +95,11 @@ def make_peers(doc):
         fam = doc["family"].split(" ")[0]
         maker = getattr(ik_geo.Robot, fam)
         g = maker(H.tolist(), P.tolist())
+        # The binding reads the nested rotation list column by column (its own
+        # forward_kinematics returns the transpose of ours), hence R.T. Every branch it
+        # returns is checked here; least-squares ones are kept too and must verify.
         peers["ik-geo"] = lambda R, t: [
-            np.asarray(q) for q, ls in g.get_ik(R.tolist(), t.tolist()) if not ls
+            np.asarray(q) for q, ls in g.get_ik(R.T.tolist(), t.tolist())
         ]
     except Exception as e:  # pragma: no cover
         print(f"ik-geo unavailable: {e!r}", file=sys.stderr)

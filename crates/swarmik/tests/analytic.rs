@@ -322,3 +322,41 @@ proptest! {
         }
     }
 }
+
+/// Panda: a joint is locked so that a closed-form family remains; at every sample, every
+/// branch verifies by FK, and at the generating value of the locked joint the generating
+/// joints are among the branches.
+#[test]
+fn panda_with_one_joint_sampled() {
+    use swarmik::analytic::{AnalyticIk7, Sampling};
+    let robot = urdf("panda7", "flange");
+    let ik = AnalyticIk7::new(&robot, None).unwrap();
+    assert!(ik.detected().family.closed_form());
+    let lock = ik.lock();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let opts = AnalyticOptions::default();
+    for _ in 0..100 {
+        let q = random_q(&robot, &mut rng);
+        let target = robot.fk(&q).unwrap()[0];
+        let mut values = ik.sample_values(&Sampling::Uniform(9));
+        values.push(q[lock]);
+        let sets = ik.solve(&target, &Sampling::Values(values), &opts);
+        for set in &sets {
+            for s in &set.solutions {
+                assert!(robot.within_limits(&s.q));
+                assert_eq!(s.q[lock], set.value);
+                let (pe, oe) = frame_error(&robot.fk(&s.q).unwrap()[0], &target);
+                assert!(pe <= 1e-12 * robot.reach() && oe <= 1e-12, "{pe} {oe}");
+            }
+        }
+        let at_truth = sets.last().unwrap();
+        assert!(
+            at_truth.solutions.iter().any(|s| s
+                .q
+                .iter()
+                .zip(&q)
+                .all(|(a, b)| (a - b).abs() < 1e-6)),
+            "generating joints {q:?} missing"
+        );
+    }
+}

@@ -4,7 +4,8 @@
 //! * [`chain`] — the canonical product-of-exponentials form read from any model's FK;
 //! * [`family`] — which axes intersect or are parallel, and the 6R family that makes;
 //! * [`subproblems`] — Paden–Kahan subproblems 1–4, every solution;
-//! * [`solve6r`] — the closed-form 6R solvers.
+//! * [`solve6r`] — the closed-form 6R solvers;
+//! * [`sample7r`] — 7R arms with one joint sampled.
 //!
 //! [`AnalyticIk`] ties them together: every branch of a full-pose target, each polished by a
 //! few Levenberg–Marquardt steps on the true model to the 1e-13 level, verified, lifted into
@@ -23,11 +24,13 @@
 
 pub mod chain;
 pub mod family;
+pub mod sample7r;
 pub mod solve6r;
 pub mod subproblems;
 
 pub use chain::{Chain, NotSerial};
 pub use family::{detect6, Detected, Family};
+pub use sample7r::{AnalyticIk7, Sampling};
 
 use crate::kinematics::{JointKind, Robot};
 use crate::Frame;
