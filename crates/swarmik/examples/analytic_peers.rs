@@ -20,7 +20,7 @@ use serde_json::json;
 use std::time::Instant;
 use swarmik::analytic::{AnalyticIk, AnalyticOptions, Lifts};
 use swarmik::goal::Goal;
-use swarmik::solve::{Solver, SolverConfig};
+use swarmik::{Algorithm, Solver};
 
 const REPEAT: usize = 5;
 
@@ -56,7 +56,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for name in robots.split(',') {
         let tip = if name == "ur5" { "tool0" } else { "tool" };
         let path = format!("{root}/{name}.urdf");
-        let robot = swarmik::urdf::from_file(&path, "base_link", &[tip])?;
+        let robot = swarmik::model::urdf::from_file(&path, "base_link", &[tip])?;
         let ik = AnalyticIk::new(&robot).map_err(|e| format!("{name}: {e}"))?;
         let chain = ik.chain();
         let mut p = vec![chain.p[0]];
@@ -70,7 +70,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .map(|r| (0..3).map(|c| m[(r, c)]).collect::<Vec<_>>())
                 .collect::<Vec<_>>()
         };
-        let solver = Solver::new(SolverConfig::for_algorithm("analytic")?)?;
+        let solver = Solver::with_algorithm(Algorithm::Analytic);
         let opts = AnalyticOptions::default();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let (mut t_all, mut t_one, mut t_api) = (Vec::new(), Vec::new(), Vec::new());
@@ -100,7 +100,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }));
             let goal = Goal::full_pose(vec![pose]);
             t_api.push(time_us(|| {
-                std::hint::black_box(solver.solve(&robot, &goal, 1).ok());
+                std::hint::black_box(solver.solve(&robot, &goal).ok());
             }));
             targets.push(json!({
                 "pose": pose.to_rows(),

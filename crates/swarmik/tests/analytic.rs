@@ -8,7 +8,7 @@ use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use swarmik::analytic::{detect, AnalyticIk, AnalyticOptions, Family, Lifts, Refusal};
-use swarmik::kinematics::{EndEffectorSpec, Joint, JointKind, LengthUnit, Motion, Segment};
+use swarmik::model::{EndEffectorSpec, Joint, JointKind, LengthUnit, Motion, Segment};
 use swarmik::{Frame, Robot};
 
 fn urdf(name: &str, tip: &str) -> Robot {
@@ -16,11 +16,11 @@ fn urdf(name: &str, tip: &str) -> Robot {
         "{}/../../robots/urdf/{name}.urdf",
         env!("CARGO_MANIFEST_DIR")
     );
-    swarmik::urdf::from_file(path, "base_link", &[tip]).unwrap()
+    swarmik::model::urdf::from_file(path, "base_link", &[tip]).unwrap()
 }
 
 fn builtin(name: &str) -> Robot {
-    swarmik::robots::builtin(name).unwrap()
+    swarmik::model::builtin(name).unwrap()
 }
 
 fn random_q(robot: &Robot, rng: &mut ChaCha8Rng) -> Vec<f64> {
@@ -253,8 +253,8 @@ fn generic_arm_has_no_family() {
 /// finds is among the closed form's.
 #[test]
 fn no_branch_missing_that_the_numerical_search_finds() {
-    use swarmik::refine::RefineConfig;
-    use swarmik::solutions::{find_solutions, same_solution, SolutionsConfig};
+    use swarmik::ik::solutions::{find_solutions, same_solution, SolutionsConfig};
+    use swarmik::lm::RefineConfig;
     for robot in [urdf("articulated6_big", "tool"), dh_arm(&UR5)] {
         let ik = AnalyticIk::new(&robot).unwrap();
         let cfg = RefineConfig::default().check().unwrap();

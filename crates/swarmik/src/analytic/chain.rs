@@ -15,7 +15,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::subproblems::rot;
-use crate::kinematics::{JointKind, Motion, Robot};
+use crate::model::{JointKind, Motion, Robot};
 use crate::Frame;
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
@@ -274,7 +274,7 @@ impl Chain {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robots;
+    use crate::model as robots;
     use rand::{Rng, SeedableRng};
 
     fn check_fk(robot: &Robot) {
@@ -324,7 +324,7 @@ mod tests {
             check_fk(&robots::builtin(name).unwrap());
         }
         let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/urdf/");
-        let ur5 = crate::urdf::from_file(format!("{root}ur5.urdf"), "base_link", &["tool0"]);
+        let ur5 = crate::model::urdf::from_file(format!("{root}ur5.urdf"), "base_link", &["tool0"]);
         check_fk(&ur5.unwrap());
     }
 

@@ -15,7 +15,7 @@
 //! ```
 //! use swarmik::analytic::{AnalyticIk, AnalyticOptions};
 //! let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/urdf/ur5.urdf");
-//! let robot = swarmik::urdf::from_file(root, "base_link", &["tool0"]).unwrap();
+//! let robot = swarmik::model::urdf::from_file(root, "base_link", &["tool0"]).unwrap();
 //! let ik = AnalyticIk::new(&robot).unwrap();
 //! let target = robot.fk(&[0.3, -1.2, 1.0, -0.5, 1.1, 0.2]).unwrap()[0];
 //! let set = ik.solve(&target, &AnalyticOptions::default());
@@ -32,7 +32,7 @@ pub use chain::{Chain, NotSerial};
 pub use family::{detect6, Detected, Family};
 pub use sample7r::{AnalyticIk7, Sampling};
 
-use crate::kinematics::{JointKind, Robot};
+use crate::model::{JointKind, Robot};
 use crate::Frame;
 use serde::{Deserialize, Serialize};
 use solve6r::Solver6;

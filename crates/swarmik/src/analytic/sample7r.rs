@@ -12,7 +12,7 @@ use super::family::{detect6, Detected};
 use super::solve6r::Solver6;
 use super::subproblems::wrap;
 use super::{AnalyticOptions, AnalyticSolution, Refusal};
-use crate::kinematics::{JointKind, Robot};
+use crate::model::{JointKind, Robot};
 use crate::Frame;
 
 /// Which values the locked joint takes.
