@@ -792,3 +792,41 @@ fn near_prefers_the_closest_solution_and_position_only_goals_work() {
     let v = json(&stdout(&o));
     assert!(v["position_error"][0].as_f64().unwrap() < 1e-3);
 }
+
+#[test]
+fn analytic_says_which_path_answered() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/urdf/ur5.urdf");
+    let o = swarmik(&[
+        "solve",
+        "--robot",
+        root,
+        "--base",
+        "base_link",
+        "--tip",
+        "tool0",
+        "--target-joints",
+        "0.3,-1.2,1.0,-0.5,1.1,0.2",
+        "--solutions",
+        "all",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(stdout(&o).trim());
+    assert_eq!(v["method"], "closed form: three_parallel_two_intersecting");
+    // 8 branches, each lifted into UR5's ±2π ranges.
+    assert!(v["solutions"].as_array().unwrap().len() >= 8);
+    let o = swarmik(&[
+        "solve",
+        "--robot",
+        "stanford6",
+        "--algorithm",
+        "analytic",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(stdout(&o).trim());
+    assert!(v["method"]
+        .as_str()
+        .unwrap()
+        .starts_with("numerical: family spherical"));
+}
