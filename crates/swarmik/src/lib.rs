@@ -42,6 +42,7 @@
 //! portable twins and are chosen at run time.
 
 mod aligned;
+pub mod analytic;
 pub mod bench_ik;
 #[macro_use]
 mod cpu;

@@ -26,6 +26,9 @@ pub enum Algorithm {
     Hybrid,
     /// Levenberg–Marquardt with seeded random restarts (`lm`).
     Lm,
+    /// Every branch in closed form where the robot's kinematic family allows it, the hybrid
+    /// otherwise (`analytic`; see `docs/analytic.md`).
+    Analytic,
     /// One of the paper's swarms, unchanged: a pure swarm, no gradient step (`spso`,
     /// `pso1`..`pso13`, `mupso`, ...).
     Swarm(SwarmPreset),
@@ -34,7 +37,7 @@ pub enum Algorithm {
 impl Algorithm {
     /// Every algorithm, in the order of [`Algorithm::names`].
     pub fn all() -> Vec<Algorithm> {
-        let mut v = vec![Algorithm::Hybrid, Algorithm::Lm];
+        let mut v = vec![Algorithm::Hybrid, Algorithm::Lm, Algorithm::Analytic];
         v.extend(SwarmPreset::all().into_iter().map(Algorithm::Swarm));
         v
     }
@@ -58,6 +61,7 @@ impl fmt::Display for Algorithm {
         match self {
             Algorithm::Hybrid => f.write_str("hybrid"),
             Algorithm::Lm => f.write_str("lm"),
+            Algorithm::Analytic => f.write_str("analytic"),
             Algorithm::Swarm(p) => p.fmt(f),
         }
     }
@@ -71,6 +75,7 @@ impl FromStr for Algorithm {
         match s.trim().to_ascii_lowercase().as_str() {
             "hybrid" => Ok(Algorithm::Hybrid),
             "lm" => Ok(Algorithm::Lm),
+            "analytic" => Ok(Algorithm::Analytic),
             other => other
                 .parse::<SwarmPreset>()
                 .map(Algorithm::Swarm)

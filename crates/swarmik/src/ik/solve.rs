@@ -84,7 +84,7 @@ impl SolverConfig {
     /// 20-particle SPSO swarm of 30 iterations per round for the hybrid).
     pub fn for_algorithm(algorithm: Algorithm) -> SolverConfig {
         let swarm = match algorithm {
-            Algorithm::Hybrid => SwarmConfig {
+            Algorithm::Hybrid | Algorithm::Analytic => SwarmConfig {
                 swarm_size: 20,
                 iterations: 30,
                 ..SwarmConfig::default()
@@ -204,6 +204,11 @@ pub struct SolveReport {
     pub algorithm: Algorithm,
     /// The seed.
     pub seed: u64,
+    /// How the answer was found: `closed form: FAMILY` (see `docs/analytic.md`), or
+    /// `numerical: REASON` when the closed form was asked for (`analytic`, or all solutions)
+    /// but does not apply; empty otherwise.
+    #[serde(skip_serializing_if = "String::is_empty", default)]
+    pub method: String,
     /// Distinct solutions when more than one was asked for (sorted; see `docs/solve.md`).
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub solutions: Vec<Solution>,
@@ -399,8 +404,36 @@ impl Solver {
             self.cfg.tolerances,
         )?;
         let mut ws = obj.workspace();
-        let mut rep = match self.cfg.algorithm {
-            Algorithm::Hybrid => self.hybrid(&obj, &mut ws, seed, start)?,
+        // The closed form, where the robot's family allows it: for `analytic`, and for all
+        // solutions with the hybrid or LM.
+        let mut method = String::new();
+        let alg = self.cfg.algorithm;
+        if alg == Algorithm::Analytic
+            || (self.cfg.solutions == 0 && matches!(alg, Algorithm::Hybrid | Algorithm::Lm))
+        {
+            // One solution wanted: each branch once (its lift nearest the middle of the range).
+            let lifts = if self.cfg.solutions == 1 {
+                crate::analytic::Lifts::Nearest
+            } else {
+                crate::analytic::Lifts::All
+            };
+            match crate::analytic::solve_goal(robot, goal, lifts) {
+                Ok((det, set)) if !set.solutions.is_empty() => {
+                    let mut rep = self.closed_form_report(&obj, &mut ws, det, set, seed);
+                    rep.time_us = start.elapsed().as_secs_f64() * 1e6;
+                    return Ok(rep);
+                }
+                Ok((det, _)) => {
+                    method = format!(
+                        "numerical: the closed form ({}) finds no solution inside the limits",
+                        det.label()
+                    )
+                }
+                Err(why) => method = format!("numerical: {why}"),
+            }
+        }
+        let mut rep = match alg {
+            Algorithm::Hybrid | Algorithm::Analytic => self.hybrid(&obj, &mut ws, seed, start)?,
             Algorithm::Lm => self.lm(&obj, &mut ws, seed, start)?,
             Algorithm::Swarm(_) => {
                 let mut sc = self.cfg.swarm.clone();
@@ -418,6 +451,7 @@ impl Solver {
         if self.cfg.solutions != 1 {
             rep.solutions = self.more_solutions(&obj, &mut ws, &rep, seed, start)?;
         }
+        rep.method = method;
         rep.time_us = start.elapsed().as_secs_f64() * 1e6;
         Ok(rep)
     }
@@ -443,8 +477,68 @@ impl Solver {
             stop: StopReason::AttemptsExhausted,
             algorithm: self.cfg.algorithm,
             seed,
+            method: String::new(),
             solutions: Vec::new(),
         }
+    }
+
+    /// The report of a closed-form solve: every solution, nearest the start point first (by
+    /// the normalised distance of [`crate::ik::solutions::normalised_distance`]).
+    fn closed_form_report(
+        &self,
+        obj: &PoseObjective<'_>,
+        ws: &mut PoseWorkspace,
+        det: crate::analytic::Detected,
+        set: crate::analytic::AnalyticSet,
+        seed: u64,
+    ) -> SolveReport {
+        let robot = obj.robot();
+        let reference = self.start_point(robot);
+        // Lifts of one branch (q ± 2π) tie in the wrap-aware distance; the plain distance
+        // then puts the lift nearest the reference first.
+        let plain =
+            |q: &[f64]| -> f64 { q.iter().zip(&reference).map(|(a, b)| (a - b).powi(2)).sum() };
+        let mut sols: Vec<(f64, f64, Vec<f64>)> = set
+            .solutions
+            .into_iter()
+            .map(|s| {
+                let d = crate::ik::solutions::normalised_distance(robot, &s.q, &reference);
+                (d, plain(&s.q), s.q)
+            })
+            .collect();
+        sols.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let mut rep = self.report_from(obj, ws, &sols[0].2, seed);
+        rep.stop = if rep.success {
+            StopReason::GoalReached
+        } else {
+            StopReason::AttemptsExhausted
+        };
+        rep.evaluations = set.candidates as u64;
+        rep.method = format!(
+            "closed form: {}{}",
+            det.label(),
+            if set.continuum {
+                " (singular: a continuum, one representative per branch)"
+            } else {
+                ""
+            }
+        );
+        if self.cfg.solutions != 1 {
+            let k = if self.cfg.solutions == 0 {
+                sols.len()
+            } else {
+                self.cfg.solutions.min(sols.len())
+            };
+            for (_, _, q) in sols.into_iter().take(k) {
+                let pr = obj.report(ws, &q);
+                rep.solutions.push(Solution {
+                    joints: q,
+                    position_error: pr.position_error,
+                    orientation_error: pr.orientation_error,
+                });
+            }
+        }
+        rep
     }
 
     fn start_point(&self, robot: &Robot) -> Vec<f64> {
