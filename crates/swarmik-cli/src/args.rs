@@ -6,7 +6,7 @@ use swarmik::Robot;
 
 /// Loads `--robot`: a built-in name or a robot file.
 pub fn load_robot(name: &str) -> Result<Robot> {
-    Ok(swarmik::robots::load(name)?)
+    Ok(swarmik::robots::load_with(name, None, &[])?)
 }
 
 /// Parses a comma-separated list of numbers, naming the bad token on error.
@@ -28,33 +28,67 @@ pub fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
 
 /// Parses a joint vector: radians (or degrees with `degrees`) for revolute joints, robot
 /// length unit for prismatic ones; checks count, finiteness and (unless allowed) limits.
+///
+/// The values are the robot's joint variables, or (with locked joints) every listed joint,
+/// the locked ones at their locked values.
 pub fn parse_joints(
     robot: &Robot,
     text: &str,
     degrees: bool,
     allow_outside: bool,
 ) -> Result<Vec<f64>> {
-    let mut q = parse_list(text, "--joints")?;
-    if q.len() != robot.dof() {
+    let q = parse_list(text, "--joints")?;
+    joints_from_values(robot, q, degrees, allow_outside)
+}
+
+/// [`parse_joints`] on numbers already read.
+pub fn joints_from_values(
+    robot: &Robot,
+    mut q: Vec<f64>,
+    degrees: bool,
+    allow_outside: bool,
+) -> Result<Vec<f64>> {
+    let map = robot.joint_map();
+    let listed = map.listed();
+    let names = |js: Vec<&str>| js.join(", ");
+    let as_listed = map.has_locked() && q.len() == listed.len();
+    if q.len() != robot.dof() && !as_listed {
         bail!(
-            "robot `{}` has {} joints ({}), but {} values were given",
+            "robot `{}` has {} joints ({}), but {} values were given{}",
             robot.name(),
             robot.dof(),
-            robot
-                .joints()
-                .iter()
-                .map(|j| j.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
-            q.len()
+            names(robot.joints().iter().map(|j| j.name.as_str()).collect()),
+            q.len(),
+            if map.has_locked() {
+                format!(
+                    " (or give all {} listed joints: {})",
+                    listed.len(),
+                    names(
+                        listed
+                            .iter()
+                            .map(|&i| map.joints()[i].joint.name.as_str())
+                            .collect()
+                    )
+                )
+            } else {
+                String::new()
+            }
         );
     }
     if degrees {
-        for (v, j) in q.iter_mut().zip(robot.joints()) {
-            if j.kind == JointKind::Revolute {
+        let kinds: Vec<JointKind> = if as_listed {
+            listed.iter().map(|&i| map.joints()[i].joint.kind).collect()
+        } else {
+            robot.joints().iter().map(|j| j.kind).collect()
+        };
+        for (v, k) in q.iter_mut().zip(kinds) {
+            if k == JointKind::Revolute {
                 *v = v.to_radians();
             }
         }
+    }
+    if as_listed {
+        q = map.variables_from_listed(&q)?;
     }
     robot.check_joints(&q, allow_outside).map_err(|e| {
         if matches!(e, swarmik::Error::OutsideLimits { .. }) {
@@ -66,38 +100,92 @@ pub fn parse_joints(
     Ok(q)
 }
 
-/// `--robot` with the URDF options.
+/// The values results list for the joint variables `q`: every joint but the mimic followers
+/// (locked joints at their values), in declaration order.
+pub fn listed_joints(robot: &Robot, q: &[f64]) -> Vec<f64> {
+    robot.joint_map().listed_values(q)
+}
+
+/// Parses `--lock NAME=VALUE[,NAME=VALUE...]` (radians / robot length unit).
+pub fn parse_lock(text: &str) -> Result<Vec<(String, f64)>> {
+    text.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|kv| {
+            let (k, v) = kv
+                .split_once('=')
+                .with_context(|| format!("--lock: `{kv}` is not NAME=VALUE"))?;
+            let value: f64 = v.trim().parse().with_context(|| {
+                format!(
+                    "--lock: the value of `{}` (`{}`) is not a number",
+                    k.trim(),
+                    v.trim()
+                )
+            })?;
+            Ok((k.trim().to_string(), value))
+        })
+        .collect()
+}
+
+/// `--robot` with the URDF/MJCF options and `--lock`.
 #[derive(clap::Args, Clone)]
 pub struct RobotArgs {
-    /// A built-in robot (see `swarmik robots`), a robot file (.toml) or a URDF file (.urdf,
-    /// with --base and --tip).
+    /// A built-in robot (see `swarmik robots`), a robot file (.toml), a URDF file (with --base
+    /// and --tip) or an MJCF file (with --tip), told apart by content.
     #[arg(long)]
     pub robot: String,
-    /// URDF only: the base link.
+    /// URDF: the base link; MJCF: the base body (default the world body).
     #[arg(long)]
     pub base: Option<String>,
-    /// URDF only: the tip link(s), comma-separated; several tips make a tree.
+    /// URDF: the tip link(s); MJCF: the tip bodies or `site:NAME`; comma-separated; several
+    /// tips make a tree.
     #[arg(long)]
     pub tip: Option<String>,
+    /// Hold joints at values: `NAME=VALUE[,NAME=VALUE...]` (radians, or the robot's length
+    /// unit); the IK solves for the other joints.
+    #[arg(long, value_name = "NAME=VALUE,...", allow_hyphen_values = true)]
+    pub lock: Option<String>,
 }
 
 /// Loads the robot of [`RobotArgs`].
 pub fn load_robot_with(a: &RobotArgs) -> Result<Robot> {
-    let is_urdf = a.robot.to_ascii_lowercase().ends_with(".urdf");
-    match (is_urdf, &a.base, &a.tip) {
-        (true, Some(base), Some(tip)) => {
-            let tips: Vec<&str> = tip
+    load_robot_opts(a, false)
+}
+
+/// Loads the robot of [`RobotArgs`]; with `default_tips`, a URDF or MJCF file without
+/// `--tip` takes its leaf links (bodies) as tips (for `robots --robot`).
+pub fn load_robot_opts(a: &RobotArgs, default_tips: bool) -> Result<Robot> {
+    let tips: Vec<&str> = match &a.tip {
+        Some(t) => {
+            let v: Vec<&str> = t
                 .split(',')
                 .map(str::trim)
                 .filter(|s| !s.is_empty())
                 .collect();
-            if tips.is_empty() {
+            if v.is_empty() {
                 bail!("--tip is empty");
             }
-            Ok(swarmik::urdf::from_file(&a.robot, base, &tips)?)
+            v
         }
-        (true, _, _) => bail!("a URDF robot needs --base LINK and --tip LINK[,LINK...]"),
-        (false, None, None) => load_robot(&a.robot),
-        (false, _, _) => bail!("--base and --tip apply only to URDF files (.urdf)"),
+        None => Vec::new(),
+    };
+    let path = std::path::Path::new(&a.robot);
+    if path.is_file() && !default_tips {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        match swarmik::robots::file_kind(&text, &a.robot)? {
+            swarmik::robots::FileKind::Urdf if a.base.is_none() || tips.is_empty() => {
+                bail!("a URDF robot needs --base LINK and --tip LINK[,LINK...] (`swarmik robots --robot {}` lists its links' joints)", a.robot)
+            }
+            swarmik::robots::FileKind::Mjcf if tips.is_empty() => {
+                bail!("an MJCF robot needs --tip BODY|site:NAME[,...] (and optionally --base BODY)")
+            }
+            _ => {}
+        }
+    }
+    let robot = swarmik::robots::load_with(&a.robot, a.base.as_deref(), &tips)?;
+    match &a.lock {
+        None => Ok(robot),
+        Some(l) => Ok(robot.lock(&parse_lock(l)?)?),
     }
 }

@@ -15,7 +15,8 @@ use swarmik::solve::{Solver, SolverConfig};
 pub struct BenchArgs {
     /// What to benchmark: `ik`.
     what: String,
-    /// Robots (comma-separated built-in names or robot files; default: the six paper robots).
+    /// Robots (comma-separated built-in names, robot files, URDF or MJCF files with --base
+    /// and --tip; default: the six paper robots).
     #[arg(long)]
     robots: Option<String>,
     /// Also a URDF robot (with --base and --tip).
@@ -24,9 +25,13 @@ pub struct BenchArgs {
     /// URDF base link.
     #[arg(long)]
     base: Option<String>,
-    /// URDF tip link(s).
+    /// URDF tip link(s) (MJCF: bodies or `site:NAME`).
     #[arg(long)]
     tip: Option<String>,
+    /// Hold joints at values on every robot: `NAME=VALUE[,NAME=VALUE...]` (radians / robot
+    /// length unit).
+    #[arg(long, value_name = "NAME=VALUE,...", allow_hyphen_values = true)]
+    lock: Option<String>,
     /// Random targets per robot (TRAC-IK: 10000).
     #[arg(long, default_value_t = 10_000)]
     samples: usize,
@@ -63,15 +68,31 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
         .robots
         .clone()
         .unwrap_or_else(|| swarmik::robots::builtin_names().join(","));
+    let args = |robot: &str| RobotArgs {
+        robot: robot.to_string(),
+        base: a.base.clone(),
+        tip: a.tip.clone(),
+        lock: a.lock.clone(),
+    };
     for n in names.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        robots.push(crate::args::load_robot(n)?);
+        let xml = std::path::Path::new(n).is_file()
+            && std::fs::read_to_string(n)
+                .ok()
+                .and_then(|t| swarmik::robots::file_kind(&t, n).ok())
+                .is_some_and(|k| k != swarmik::robots::FileKind::Toml);
+        let r = if xml {
+            load_robot_with(&args(n))?
+        } else {
+            let r = crate::args::load_robot(n)?;
+            match &a.lock {
+                Some(l) => r.lock(&crate::args::parse_lock(l)?)?,
+                None => r,
+            }
+        };
+        robots.push(r);
     }
     if let Some(u) = &a.urdf {
-        robots.push(load_robot_with(&RobotArgs {
-            robot: u.clone(),
-            base: a.base.clone(),
-            tip: a.tip.clone(),
-        })?);
+        robots.push(load_robot_with(&args(u))?);
     }
     if let Some(path) = &a.write_targets {
         let mut f = std::fs::File::create(path)

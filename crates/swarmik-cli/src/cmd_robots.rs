@@ -2,8 +2,10 @@
 
 use anyhow::Result;
 use clap::Args;
-use serde_json::json;
+use serde_json::{json, Value};
 use std::process::ExitCode;
+use swarmik::kinematics::{JointKind, JointRole};
+use swarmik::Robot;
 
 /// Arguments of `swarmik robots`.
 #[derive(Args)]
@@ -11,56 +13,145 @@ pub struct RobotsArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Show this robot instead of the built-ins: a built-in name, a robot file, a URDF or an
+    /// MJCF file (without --tip, a URDF's or MJCF's leaf links or bodies are the tips).
+    #[arg(long)]
+    robot: Option<String>,
+    /// URDF: the base link (default the root link); MJCF: the base body (default the world).
+    #[arg(long, requires = "robot")]
+    base: Option<String>,
+    /// URDF: tip links; MJCF: tip bodies or `site:NAME`; comma-separated.
+    #[arg(long, requires = "robot")]
+    tip: Option<String>,
+    /// Hold joints at values: `NAME=VALUE[,NAME=VALUE...]` (radians / robot length unit).
+    #[arg(long, requires = "robot", allow_hyphen_values = true)]
+    lock: Option<String>,
 }
 
-/// Lists the built-in robots.
+/// Lists the built-in robots, or one robot given with `--robot`.
 pub fn run(a: RobotsArgs) -> Result<ExitCode> {
     let mut all = Vec::new();
-    for name in swarmik::robots::builtin_names() {
-        all.push(swarmik::robots::builtin(name)?);
+    match &a.robot {
+        Some(r) => all.push(crate::args::load_robot_opts(
+            &crate::args::RobotArgs {
+                robot: r.clone(),
+                base: a.base.clone(),
+                tip: a.tip.clone(),
+                lock: a.lock.clone(),
+            },
+            true,
+        )?),
+        None => {
+            for name in swarmik::robots::builtin_names() {
+                all.push(swarmik::robots::builtin(name)?);
+            }
+        }
     }
     if a.json {
-        let v: Vec<_> = all
-            .iter()
-            .map(|r| {
-                json!({
-                    "name": r.name(),
-                    "dof": r.dof(),
-                    "unit": r.unit().symbol(),
-                    "end_effectors": r.end_effectors().iter().map(|e| e.name.clone()).collect::<Vec<_>>(),
-                    "joints": r.joints().iter().map(|j| json!({
-                        "name": j.name, "type": j.kind.as_str(), "lower": j.lower, "upper": j.upper,
-                    })).collect::<Vec<_>>(),
-                    "ideal_joints": r.ideal_joints(),
-                    "description": r.description(),
-                })
-            })
-            .collect();
+        let v: Vec<_> = all.iter().map(robot_json).collect();
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(ExitCode::SUCCESS);
     }
     for r in &all {
-        let ees: Vec<&str> = r.end_effectors().iter().map(|e| e.name.as_str()).collect();
-        println!(
-            "{}  ({} DOF, unit {}, end-effectors: {})",
-            r.name(),
-            r.dof(),
-            r.unit(),
-            ees.join(", ")
-        );
-        for j in r.joints() {
-            let (lo, hi, u) = match j.kind {
-                swarmik::kinematics::JointKind::Revolute => {
-                    (j.lower.to_degrees(), j.upper.to_degrees(), "deg")
-                }
-                swarmik::kinematics::JointKind::Prismatic => (j.lower, j.upper, r.unit().symbol()),
-            };
-            println!(
-                "    {:<8} {:<9} [{lo:>8.2}, {hi:>8.2}] {u}",
-                j.name,
-                j.kind.as_str()
-            );
-        }
+        print_robot(r);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn robot_json(r: &Robot) -> Value {
+    let mut v = json!({
+        "name": r.name(),
+        "dof": r.dof(),
+        "unit": r.unit().symbol(),
+        "end_effectors": r.end_effectors().iter().map(|e| e.name.clone()).collect::<Vec<_>>(),
+        "joints": r.joints().iter().map(|j| json!({
+            "name": j.name, "type": j.kind.as_str(), "lower": j.lower, "upper": j.upper,
+        })).collect::<Vec<_>>(),
+        "ideal_joints": r.ideal_joints(),
+        "description": r.description(),
+    });
+    let map = r.joint_map();
+    if !map.is_identity() {
+        let followers: Vec<Value> = map
+            .joints()
+            .iter()
+            .filter_map(|m| match m.role {
+                JointRole::Mimic {
+                    leader,
+                    multiplier,
+                    offset,
+                } => Some(json!({
+                    "name": m.joint.name, "type": m.joint.kind.as_str(),
+                    "lower": m.joint.lower, "upper": m.joint.upper,
+                    "leader": map.joints()[leader].joint.name,
+                    "multiplier": multiplier, "offset": offset,
+                })),
+                _ => None,
+            })
+            .collect();
+        let locked: Vec<Value> = map
+            .joints()
+            .iter()
+            .filter_map(|m| match m.role {
+                JointRole::Locked(x) => Some(json!({
+                    "name": m.joint.name, "type": m.joint.kind.as_str(), "value": x,
+                })),
+                _ => None,
+            })
+            .collect();
+        if let Value::Object(o) = &mut v {
+            o.insert("mimic_joints".into(), json!(followers));
+            o.insert("locked_joints".into(), json!(locked));
+        }
+    }
+    v
+}
+
+fn print_robot(r: &Robot) {
+    let ees: Vec<&str> = r.end_effectors().iter().map(|e| e.name.as_str()).collect();
+    println!(
+        "{}  ({} DOF, unit {}, end-effectors: {})",
+        r.name(),
+        r.dof(),
+        r.unit(),
+        ees.join(", ")
+    );
+    let range = |kind: JointKind, lo: f64, hi: f64| match kind {
+        JointKind::Revolute => format!("[{:>8.2}, {:>8.2}] deg", lo.to_degrees(), hi.to_degrees()),
+        JointKind::Prismatic => format!("[{lo:>8.2}, {hi:>8.2}] {}", r.unit()),
+    };
+    for j in r.joints() {
+        println!(
+            "    {:<8} {:<9} {}",
+            j.name,
+            j.kind.as_str(),
+            range(j.kind, j.lower, j.upper)
+        );
+    }
+    let map = r.joint_map();
+    for m in map.joints() {
+        match m.role {
+            JointRole::Variable(_) => {}
+            JointRole::Mimic {
+                leader,
+                multiplier,
+                offset,
+            } => println!(
+                "    {:<8} {:<9} {}  mimic: {multiplier} · {} + {offset}",
+                m.joint.name,
+                m.joint.kind.as_str(),
+                range(m.joint.kind, m.joint.lower, m.joint.upper),
+                map.joints()[leader].joint.name
+            ),
+            JointRole::Locked(x) => println!(
+                "    {:<8} {:<9} locked at {}",
+                m.joint.name,
+                m.joint.kind.as_str(),
+                match m.joint.kind {
+                    JointKind::Revolute => format!("{:.4} deg", x.to_degrees()),
+                    JointKind::Prismatic => format!("{x} {}", r.unit()),
+                }
+            ),
+        }
+    }
 }

@@ -1,6 +1,6 @@
 //! `swarmik solve`.
 
-use crate::args::{load_robot_with, parse_joints, RobotArgs};
+use crate::args::{listed_joints, load_robot_with, parse_joints, RobotArgs};
 use crate::targets::goal_from_json;
 use anyhow::{bail, Context, Result};
 use clap::Args;
@@ -162,6 +162,24 @@ pub fn report_json(robot: &swarmik::Robot, r: &SolveReport) -> Value {
     if let Value::Object(m) = &mut v {
         m.insert("robot".into(), json!(robot.name()));
         m.insert("unit".into(), json!(robot.unit().symbol()));
+        let map = robot.joint_map();
+        if map.has_locked() {
+            // Every joint is listed, the locked ones at their values.
+            let names: Vec<&str> = map
+                .listed()
+                .into_iter()
+                .map(|i| map.joints()[i].joint.name.as_str())
+                .collect();
+            m.insert("joint_names".into(), json!(names));
+            m.insert("joints".into(), json!(listed_joints(robot, &r.joints)));
+            if let Some(Value::Array(sols)) = m.get_mut("solutions") {
+                for (s, sol) in sols.iter_mut().zip(&r.solutions) {
+                    if let Value::Object(s) = s {
+                        s.insert("joints".into(), json!(listed_joints(robot, &sol.joints)));
+                    }
+                }
+            }
+        }
     }
     v
 }
@@ -213,10 +231,10 @@ fn print_human(robot: &swarmik::Robot, r: &SolveReport) {
         r.algorithm
     );
     println!("success: {}   stop: {}", r.success, r.stop);
-    let js: Vec<String> = r
-        .joints
+    let map = robot.joint_map();
+    let js: Vec<String> = listed_joints(robot, &r.joints)
         .iter()
-        .zip(robot.joints())
+        .zip(map.listed().into_iter().map(|i| &map.joints()[i].joint))
         .map(|(v, j)| match j.kind {
             swarmik::kinematics::JointKind::Revolute => {
                 format!("{}={:.6}°", j.name, v.to_degrees())
@@ -245,7 +263,7 @@ fn print_human(robot: &swarmik::Robot, r: &SolveReport) {
         for s in &r.solutions {
             println!(
                 "  {:?}",
-                s.joints
+                listed_joints(robot, &s.joints)
                     .iter()
                     .map(|v| (v * 1e6).round() / 1e6)
                     .collect::<Vec<_>>()

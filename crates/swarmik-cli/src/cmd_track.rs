@@ -78,7 +78,7 @@ pub fn run(a: TrackArgs) -> Result<ExitCode> {
     for (i, p) in rep.poses.iter().enumerate() {
         println!(
             "{}",
-            json!({"pose": i, "joints": p.q, "success": p.converged, "position_error": p.position_error,
+            json!({"pose": i, "joints": crate::args::listed_joints(&robot, &p.q), "success": p.converged, "position_error": p.position_error,
                    "orientation_error": p.orientation_error, "step": p.step, "continuous": p.continuous})
         );
     }

@@ -25,7 +25,8 @@ pub fn goal_from_json(robot: &Robot, v: &Value) -> Result<Goal> {
         (None, None) => bail!("a target needs `poses` (4×4 matrices) or `joints`"),
         (None, Some(j)) => {
             let q = numbers(j, "joints")?;
-            robot.check_joints(&q, false).context("target joints")?;
+            let q =
+                crate::args::joints_from_values(robot, q, false, false).context("target joints")?;
             robot.fk(&q)?
         }
         (Some(p), None) => {

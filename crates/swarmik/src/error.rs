@@ -38,6 +38,9 @@ pub enum Error {
     /// A URDF file that cannot be turned into a model.
     #[error("URDF: {0}")]
     Urdf(String),
+    /// An MJCF (MuJoCo XML) file that cannot be turned into a model.
+    #[error("MJCF: {0}")]
+    Mjcf(String),
     /// A joint vector with the wrong number of values.
     #[error("expected {expected} joint values, got {got}")]
     JointCount {

@@ -21,6 +21,7 @@ mod cpu;
 pub mod error;
 pub mod goal;
 pub mod kinematics;
+pub mod mjcf;
 pub mod objective;
 pub mod pso;
 pub mod refine;

@@ -41,14 +41,26 @@
 //! URDF lengths are metres: the robot's unit is [`LengthUnit::Metre`]. Revolute and prismatic
 //! joints need a `<limit>` with `lower < upper`; continuous joints get `[−π, π]`.
 //!
+//! # Mimic joints
+//!
+//! A joint with `<mimic joint="L" multiplier="m" offset="o"/>` follows its leader `L`:
+//! `value = m · L + o` (`multiplier` defaults to 1, `offset` to 0). It is not a joint variable:
+//! the joint order lists the other joints only, and the follower's motion enters the FK and the
+//! Jacobian through its leader (see [`crate::kinematics::JointMap`]). The leader must also be
+//! on a base → tip path and of the same kind; its range is narrowed so that every follower
+//! stays inside the follower's own limits. A mimic joint off the paths is ignored, like every
+//! joint there.
+//!
 //! # Not supported (typed [`Error::Urdf`] errors)
 //!
-//! Floating, planar and spherical joints; mimic joints on a base→tip path; closed loops (a link
-//! with two parent joints, or a cycle); a tip that is not below the base.
+//! Floating, planar and spherical joints; chains of mimic joints (a leader that itself
+//! mimics); closed loops (a link with two parent joints, or a cycle); a tip that is not below
+//! the base; xacro files (expand them with `xacro` first).
 
 use crate::error::{Error, Result};
 use crate::kinematics::{
-    EndEffectorSpec, FixedTransform, Frame, Joint, JointKind, LengthUnit, Motion, Robot, Segment,
+    EndEffectorSpec, FixedTransform, Frame, Joint, JointKind, LengthUnit, Mimic, Motion, Robot,
+    Segment,
 };
 use nalgebra::{Rotation3, Unit, Vector3};
 use std::collections::HashMap;
@@ -73,9 +85,82 @@ pub fn from_file(path: impl AsRef<Path>, base: &str, tips: &[&str]) -> Result<Ro
 ///
 /// See the [module documentation](self) for the mapping and the joint order.
 pub fn from_str(text: &str, base: &str, tips: &[&str]) -> Result<Robot> {
+    if is_xacro(text) {
+        return err(
+            "this is a xacro file (it uses xacro: macros or properties): expand it with `xacro FILE > FILE.urdf` first".into(),
+        );
+    }
     let urdf = urdf_rs::read_from_string(text)
         .map_err(|e| Error::Urdf(format!("cannot parse the URDF: {e}")))?;
     build(&urdf, base, tips)
+}
+
+/// Whether `text` is a xacro file: it declares the xacro namespace or uses `<xacro:` elements.
+pub fn is_xacro(text: &str) -> bool {
+    text.contains("<xacro:") || text.contains("xmlns:xacro")
+}
+
+/// Whether `text` looks like a URDF document: its root element is `<robot` (after any XML
+/// declaration, comments and whitespace), whatever the file is called.
+pub fn looks_like_urdf(text: &str) -> bool {
+    root_element(text) == Some("robot")
+}
+
+/// The name of the root element of an XML text, if it has one.
+pub(crate) fn root_element(text: &str) -> Option<&str> {
+    let mut rest = text.trim_start_matches('\u{feff}');
+    loop {
+        rest = rest.trim_start();
+        if let Some(r) = rest.strip_prefix("<?") {
+            rest = &r[r.find("?>")? + 2..];
+        } else if let Some(r) = rest.strip_prefix("<!--") {
+            rest = &r[r.find("-->")? + 3..];
+        } else if let Some(r) = rest.strip_prefix("<!") {
+            rest = &r[r.find('>')? + 1..];
+        } else if let Some(r) = rest.strip_prefix('<') {
+            let end = r
+                .find(|c: char| c.is_whitespace() || c == '>' || c == '/')
+                .unwrap_or(r.len());
+            return Some(&r[..end]);
+        } else {
+            return None;
+        }
+    }
+}
+
+/// The root link of a URDF text and its leaf links (links no joint has as parent), in
+/// document order: the default base and tips.
+pub fn root_and_leaves(text: &str) -> Result<(String, Vec<String>)> {
+    if is_xacro(text) {
+        return err(
+            "this is a xacro file (it uses xacro: macros or properties): expand it with `xacro FILE > FILE.urdf` first".into(),
+        );
+    }
+    let urdf = urdf_rs::read_from_string(text)
+        .map_err(|e| Error::Urdf(format!("cannot parse the URDF: {e}")))?;
+    LinkTree::new(&urdf)?;
+    let is_child = |l: &str| urdf.joints.iter().any(|j| j.child.link == l);
+    let is_parent = |l: &str| urdf.joints.iter().any(|j| j.parent.link == l);
+    let roots: Vec<&str> = urdf
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .filter(|l| !is_child(l))
+        .collect();
+    let [root] = roots[..] else {
+        return err(format!(
+            "the URDF has {} root links ({}): give the base link",
+            roots.len(),
+            roots.join(", ")
+        ));
+    };
+    let leaves = urdf
+        .links
+        .iter()
+        .map(|l| l.name.clone())
+        .filter(|l| l != root && !is_parent(l))
+        .collect();
+    Ok((root.to_string(), leaves))
 }
 
 fn err<T>(message: String) -> Result<T> {
@@ -221,6 +306,7 @@ fn build(urdf: &urdf_rs::Robot, base: &str, tips: &[&str]) -> Result<Robot> {
     placed.insert(base, (None, Frame::IDENTITY));
     let mut joints: Vec<Joint> = Vec::new();
     let mut segments: Vec<Segment> = Vec::new();
+    let mut mimics: Vec<Mimic> = Vec::new();
     for path in &paths {
         for &ji in path {
             let j = &urdf.joints[ji];
@@ -250,10 +336,12 @@ fn build(urdf: &urdf_rs::Robot, base: &str, tips: &[&str]) -> Result<Robot> {
                 }
             };
             if let Some(m) = &j.mimic {
-                return err(format!(
-                    "joint `{}` mimics joint `{}`: mimic joints are not supported",
-                    j.name, m.joint
-                ));
+                mimics.push(Mimic {
+                    follower: j.name.clone(),
+                    leader: m.joint.clone(),
+                    multiplier: m.multiplier.unwrap_or(1.0),
+                    offset: m.offset.unwrap_or(0.0),
+                });
             }
             let (lower, upper) = if j.joint_type == urdf_rs::JointType::Continuous {
                 (-std::f64::consts::PI, std::f64::consts::PI)
@@ -362,6 +450,28 @@ fn build(urdf: &urdf_rs::Robot, base: &str, tips: &[&str]) -> Result<Robot> {
         Frame::IDENTITY,
     )
     .map_err(|e| Error::Urdf(e.to_string()))?;
+    for m in &mimics {
+        if !robot.joints().iter().any(|j| j.name == m.leader) {
+            let known = urdf.joints.iter().any(|j| j.name == m.leader);
+            return err(format!(
+                "joint `{}` mimics `{}`, which {}",
+                m.follower,
+                m.leader,
+                if known {
+                    format!("is not a moving joint on the paths from base `{base}` to the tips (add a tip below it)")
+                } else {
+                    "is not in the URDF".to_string()
+                }
+            ));
+        }
+    }
+    let robot = if mimics.is_empty() {
+        robot
+    } else {
+        robot
+            .with_mimic(&mimics)
+            .map_err(|e| Error::Urdf(e.to_string()))?
+    };
     let description = format!("imported from URDF: base `{base}`, tips {tips:?}");
     Ok(robot.with_description(description))
 }

@@ -97,25 +97,34 @@ impl Robot {
         data.fill(0.0);
         for (k, (e, pose)) in self.end_effectors().iter().zip(poses.iter()).enumerate() {
             let pe = pose.p;
-            for &j in &e.joints {
-                let s = self.segment_of_joint(j);
+            // Each moving segment adds its motion, times its joint-variable scale, to its
+            // variable's column (the chain rule through the joint map: a mimic leader's column
+            // sums its followers' motions). An ordinary joint's column is written once, and
+            // `0 + x` and `1·x` change no value.
+            for &s in &e.moving {
+                let seg = &self.segments()[s];
+                let Some(j) = seg.motion.joint() else {
+                    continue;
+                };
                 let jf = &ws.joint_frames[s];
                 let z = jf.z;
+                let scale = seg.scale();
                 let col = &mut data[j * rows + 6 * k..j * rows + 6 * k + 6];
-                match self.segments()[s].motion {
+                let mut add = |i: usize, v: f64| col[i] += scale * v;
+                match seg.motion {
                     Motion::Revolute(_) => {
                         let d = [pe[0] - jf.p[0], pe[1] - jf.p[1], pe[2] - jf.p[2]];
-                        col[0] = z[1] * d[2] - z[2] * d[1];
-                        col[1] = z[2] * d[0] - z[0] * d[2];
-                        col[2] = z[0] * d[1] - z[1] * d[0];
-                        col[3] = z[0];
-                        col[4] = z[1];
-                        col[5] = z[2];
+                        add(0, z[1] * d[2] - z[2] * d[1]);
+                        add(1, z[2] * d[0] - z[0] * d[2]);
+                        add(2, z[0] * d[1] - z[1] * d[0]);
+                        add(3, z[0]);
+                        add(4, z[1]);
+                        add(5, z[2]);
                     }
                     Motion::Prismatic(_) => {
-                        col[0] = z[0];
-                        col[1] = z[1];
-                        col[2] = z[2];
+                        add(0, z[0]);
+                        add(1, z[1]);
+                        add(2, z[2]);
                     }
                     Motion::Fixed => {}
                 }
@@ -505,7 +514,15 @@ pub struct BatchFk {
     /// Per end-effector: its poses for the current chunk.
     ee_poses: Vec<PoseLanes>,
     base: PoseLanes,
+    /// Values per joint vector the kernels read: the robot's variables, or with a joint map
+    /// to expand, one per moving segment.
     dof: usize,
+    /// The robot's number of joint variables.
+    robot_dof: usize,
+    /// With flipped or mimic joints: per kernel value, `(variable, scale)`, and the expanded
+    /// joint vectors of the current call (`value = scale · q[variable]`, the product the
+    /// scalar FK computes, so both give the same bits).
+    expand: Option<Expansion>,
     n_segments: usize,
     /// Whether to run the AVX2 kernel (true only if the CPU has AVX2).
     avx2: bool,
@@ -514,6 +531,9 @@ pub struct BatchFk {
     #[cfg(target_arch = "x86_64")]
     wide: Option<Box<avx512::Wide>>,
 }
+
+/// Per kernel value `(variable, scale)`, and the buffer of expanded joint vectors.
+type Expansion = (Vec<(usize, f64)>, Vec<f64>);
 
 /// Which implementation of the chunk kernel a [`BatchFk`] runs. Both perform the same
 /// IEEE-754 operations in the same order, so they give the same bits.
@@ -578,28 +598,51 @@ impl BatchFk {
             .iter()
             .map(|e| (e.segment, (e.tool != Frame::IDENTITY).then_some(e.tool)))
             .collect();
+        // Expand the joint vectors only if some segment scales its variable or shares it
+        // with another segment (a flipped or mimic joint); otherwise the kernels read the
+        // variables in place.
+        let needs_expand = segs.iter().any(|s| s.scale() != 1.0)
+            || (0..robot.dof()).any(|j| robot.segments_of_joint(j).len() > 1);
         let mut revolute = Vec::new();
         let mut prismatic = Vec::new();
+        let mut columns = Vec::new();
         for (i, s) in segs.iter().enumerate() {
+            let Some(j) = s.motion.joint() else {
+                continue;
+            };
+            let slot = if needs_expand {
+                columns.push((j, s.scale()));
+                columns.len() - 1
+            } else {
+                j
+            };
             match s.motion {
+                Motion::Revolute(_) => revolute.push((i, slot, s.theta)),
+                Motion::Prismatic(_) => prismatic.push((i, slot, s.d)),
                 Motion::Fixed => {}
-                Motion::Revolute(j) => revolute.push((i, j, s.theta)),
-                Motion::Prismatic(j) => prismatic.push((i, j, s.d)),
             }
         }
+        let dof = if needs_expand {
+            columns.len()
+        } else {
+            robot.dof()
+        };
+        let expand = needs_expand.then(|| (columns, Vec::new()));
         let mut fk = BatchFk {
             frames: vec![base; n],
             steps,
             revolute,
             prismatic,
             joints,
-            qt: vec![[0.0; LANES]; robot.dof()],
+            qt: vec![[0.0; LANES]; dof],
             #[cfg(target_arch = "x86_64")]
             sin_cos_k: Box::new(avx2::constants()),
             ee_poses: vec![base; ees.len()],
             ees,
             base,
-            dof: robot.dof(),
+            dof,
+            robot_dof: robot.dof(),
+            expand,
             n_segments: n,
             avx2: false,
             #[cfg(target_arch = "x86_64")]
@@ -649,9 +692,19 @@ impl BatchFk {
     /// `BatchFk` was made for (programming errors, not user ones).
     pub fn eval(&mut self, robot: &Robot, qs: &[f64], out: &mut [Frame]) {
         let ne = self.ees.len();
-        let n = qs.len() / self.dof.max(1);
+        let n = qs.len() / self.robot_dof.max(1);
         assert!(out.len() >= n * ne, "BatchFk::eval: output too short");
         self.check_robot(robot);
+        let Some((columns, mut buf)) = self.expand.take() else {
+            return self.eval_expanded(qs, out);
+        };
+        expand_into(&columns, self.robot_dof, qs, &mut buf);
+        self.eval_expanded(&buf, out);
+        self.expand = Some((columns, buf));
+    }
+
+    fn eval_expanded(&mut self, qs: &[f64], out: &mut [Frame]) {
+        let ne = self.ees.len();
         if self.avx2 {
             self.eval_avx2_checked(qs, out);
         } else {
@@ -734,7 +787,7 @@ impl BatchFk {
     /// Panics if `robot` is not the robot this `BatchFk` was made for.
     fn check_robot(&self, robot: &Robot) {
         assert!(
-            robot.dof() == self.dof && robot.segments().len() == self.n_segments,
+            robot.dof() == self.robot_dof && robot.segments().len() == self.n_segments,
             "BatchFk: a different robot than the one given to BatchFk::new"
         );
     }
@@ -746,6 +799,15 @@ impl BatchFk {
     /// encoding differ.
     fn run<V: ChunkVisitor>(&mut self, robot: &Robot, qs: &[f64], visit: &mut V) {
         self.check_robot(robot);
+        let Some((columns, mut buf)) = self.expand.take() else {
+            return self.run_expanded(qs, visit);
+        };
+        expand_into(&columns, self.robot_dof, qs, &mut buf);
+        self.run_expanded(&buf, visit);
+        self.expand = Some((columns, buf));
+    }
+
+    fn run_expanded<V: ChunkVisitor>(&mut self, qs: &[f64], visit: &mut V) {
         if self.avx512() {
             self.chunks_avx512_checked(qs, visit);
         } else if self.avx2 {
@@ -961,6 +1023,17 @@ impl ChunkPoses<'_> {
             None => &self.frames[*seg],
             Some(_) => &self.tooled[k],
         }
+    }
+}
+
+/// The kernels' values of every joint vector of `qs` (`dof` variables each): per column
+/// `(variable, scale)`, `scale · q[variable]`.
+fn expand_into(columns: &[(usize, f64)], dof: usize, qs: &[f64], buf: &mut Vec<f64>) {
+    let n = qs.len() / dof.max(1);
+    buf.clear();
+    buf.reserve(n * columns.len());
+    for q in qs.chunks_exact(dof.max(1)).take(n) {
+        buf.extend(columns.iter().map(|&(j, s)| s * q[j]));
     }
 }
 

@@ -3,8 +3,12 @@
 //! Every segment's transform relative to its parent is
 //!
 //! ```text
-//! T_seg = Pre · Rz(θ₀ + q_rev) · Tz(d₀ + q_pri) · Post
+//! T_seg = Pre · Rz(θ₀ + s·q_rev) · Tz(d₀ + s·q_pri) · Post
 //! ```
+//!
+//! where `s` is the segment's joint-variable scale: 1 for an ordinary joint, −1 for a DH row
+//! that turns the other way (`flip`), a mimic joint's multiplier for a segment moved by its
+//! leader (see [`JointMap`]).
 //!
 //! which covers standard DH (`Pre = I`, `Post = Tx(a)·Rx(α)`), modified DH
 //! (`Pre = Tx(a)·Rx(α)`, `Post = I`) and URDF joints (`Pre = origin·align`, `Post = alignᵀ`,
@@ -13,6 +17,7 @@
 
 use super::frame::Frame;
 use super::joint::{Joint, JointKind};
+use super::joint_map::{JointMap, JointRole, Mimic, ModelJoint};
 use super::sincos::{sin_cos, sin_cos_body};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -182,6 +187,9 @@ pub struct Segment {
     pub motion: Motion,
     /// Transform after the joint motion.
     pub post: FixedTransform,
+    /// The joint-variable scale `s` (θ = θ₀ + s·q, or d = d₀ + s·q): 1 unless the joint turns
+    /// the other way (−1, DH `flip`) or the segment belongs to a mimic joint (its multiplier).
+    scale: f64,
     /// `cos θ`, `sin θ` of the constant θ (used when θ does not vary).
     cs0: (f64, f64),
 }
@@ -206,8 +214,21 @@ impl Segment {
             d,
             motion,
             post,
+            scale: 1.0,
             cs0: (c, s),
         }
+    }
+
+    /// The same segment with joint-variable scale `scale` (θ = θ₀ + scale·q, or
+    /// d = d₀ + scale·q); `-1.0` makes the joint turn the other way (the DH `flip`).
+    pub fn with_scale(mut self, scale: f64) -> Segment {
+        self.scale = scale;
+        self
+    }
+
+    /// The joint-variable scale (see [`Segment::with_scale`]).
+    pub fn scale(&self) -> f64 {
+        self.scale
     }
 
     /// A standard (distal) DH row `Rz(θ)·Tz(d)·Tx(a)·Rx(α)`.
@@ -266,11 +287,12 @@ impl Segment {
             Motion::Revolute(j) => {
                 // The body, not the dispatching `sin_cos`: `Robot::fk_into` already runs
                 // compiled with hardware FMA where the CPU has it.
-                let (s, c) = sin_cos_body(self.theta + q[j]);
+                // `1.0 · q` is `q` exactly: an ordinary joint keeps its bits.
+                let (s, c) = sin_cos_body(self.theta + self.scale * q[j]);
                 joint_frame.rot_z_trans_z(c, s, self.d)
             }
             Motion::Prismatic(j) => {
-                joint_frame.rot_z_trans_z(self.cs0.0, self.cs0.1, self.d + q[j])
+                joint_frame.rot_z_trans_z(self.cs0.0, self.cs0.1, self.d + self.scale * q[j])
             }
         };
         self.post.apply(&f)
@@ -291,8 +313,11 @@ pub struct EndEffector {
     pub segment: usize,
     /// Tool transform after the segment.
     pub tool: Frame,
-    /// The joints that move it, base first.
+    /// The joint variables that move it, base first (each once, also when a mimic joint
+    /// makes one variable move several of its segments).
     pub joints: Vec<usize>,
+    /// The segments on its path that move, base first.
+    pub moving: Vec<usize>,
 }
 
 /// An immutable robot model. Build it with [`Robot::try_new`] or load it with
@@ -306,8 +331,12 @@ pub struct Robot {
     segments: Vec<Segment>,
     end_effectors: Vec<EndEffector>,
     base: Frame,
-    /// `segment_of_joint[j]` = the segment joint `j` moves.
-    segment_of_joint: Vec<usize>,
+    /// `segments_of_joint[j]` = the segments joint variable `j` moves (more than one when a
+    /// mimic joint follows it).
+    segments_of_joint: Vec<Vec<usize>>,
+    /// How the model's joints (mimic followers and locked joints included) get their values
+    /// from the joint variables.
+    joint_map: JointMap,
     /// A length scale of the robot (sum of |a| and |d| of every segment, in its unit).
     reach: f64,
     /// A reference joint vector (the paper's ideal parameters), if the file gives one.
@@ -328,8 +357,8 @@ pub struct EndEffectorSpec {
 impl Robot {
     /// Checks and builds a model.
     ///
-    /// Segments must be ordered so that a parent precedes its children; every joint must be
-    /// moved by exactly one segment; limits must be finite with `lower ≤ upper`; there must be
+    /// Segments must be ordered so that a parent precedes its children; every joint must move
+    /// at least one segment (more than one only with a non-unit [`Segment::scale`] mimic map); limits must be finite with `lower ≤ upper`; there must be
     /// at least one joint and one end-effector; names must be unique.
     pub fn try_new(
         name: impl Into<String>,
@@ -364,7 +393,7 @@ impl Robot {
         if !base.is_finite() {
             return bad("the base transform is not finite".into());
         }
-        let mut segment_of_joint = vec![usize::MAX; joints.len()];
+        let mut segments_of_joint = vec![Vec::new(); joints.len()];
         for (i, s) in segments.iter().enumerate() {
             if let Some(p) = s.parent {
                 if p >= i {
@@ -376,6 +405,7 @@ impl Robot {
             }
             if !(s.theta.is_finite()
                 && s.d.is_finite()
+                && s.scale.is_finite()
                 && fixed_is_finite(&s.pre)
                 && fixed_is_finite(&s.post))
             {
@@ -384,9 +414,6 @@ impl Robot {
             if let Some(j) = s.motion.joint() {
                 if j >= joints.len() {
                     return bad(format!("segment `{}` refers to missing joint {j}", s.name));
-                }
-                if segment_of_joint[j] != usize::MAX {
-                    return bad(format!("joint `{}` moves two segments", joints[j].name));
                 }
                 let kind_ok = matches!(
                     (s.motion, joints[j].kind),
@@ -399,10 +426,10 @@ impl Robot {
                         s.name, joints[j].name
                     ));
                 }
-                segment_of_joint[j] = i;
+                segments_of_joint[j].push(i);
             }
         }
-        if let Some(j) = segment_of_joint.iter().position(|&s| s == usize::MAX) {
+        if let Some(j) = segments_of_joint.iter().position(Vec::is_empty) {
             return bad(format!("joint `{}` moves no segment", joints[j].name));
         }
         let mut ees = Vec::with_capacity(end_effectors.len());
@@ -422,20 +449,29 @@ impl Robot {
                     e.name
                 ));
             }
-            let mut path = Vec::new();
+            let mut moving = Vec::new();
             let mut cur = Some(e.segment);
             while let Some(s) = cur {
-                if let Some(j) = segments[s].motion.joint() {
-                    path.push(j);
+                if segments[s].motion.joint().is_some() {
+                    moving.push(s);
                 }
                 cur = segments[s].parent;
             }
-            path.reverse();
+            moving.reverse();
+            let mut path: Vec<usize> = Vec::new();
+            for &s in &moving {
+                if let Some(j) = segments[s].motion.joint() {
+                    if !path.contains(&j) {
+                        path.push(j);
+                    }
+                }
+            }
             ees.push(EndEffector {
                 name: e.name.clone(),
                 segment: e.segment,
                 tool: e.tool,
                 joints: path,
+                moving,
             });
         }
         let reach = segments
@@ -443,13 +479,16 @@ impl Robot {
             .map(|s| {
                 let a = fixed_length(&s.pre) + fixed_length(&s.post);
                 let d_range = match s.motion {
-                    Motion::Prismatic(j) => joints[j].lower.abs().max(joints[j].upper.abs()),
+                    Motion::Prismatic(j) => {
+                        s.scale.abs() * joints[j].lower.abs().max(joints[j].upper.abs())
+                    }
                     _ => 0.0,
                 };
                 a + s.d.abs() + d_range
             })
             .sum::<f64>()
             + ees.iter().map(|e| e.tool.translation().norm()).sum::<f64>();
+        let joint_map = JointMap::identity(&joints);
         Ok(Robot {
             name,
             unit,
@@ -458,7 +497,8 @@ impl Robot {
             segments,
             end_effectors: ees,
             base,
-            segment_of_joint,
+            segments_of_joint,
+            joint_map,
             reach: reach.max(f64::MIN_POSITIVE),
             ideal_joints: None,
         })
@@ -513,9 +553,14 @@ impl Robot {
     pub fn base(&self) -> &Frame {
         &self.base
     }
-    /// The segment moved by joint `j`.
-    pub fn segment_of_joint(&self, j: usize) -> usize {
-        self.segment_of_joint[j]
+    /// The segments moved by joint variable `j` (one, or more when mimic joints follow it).
+    pub fn segments_of_joint(&self, j: usize) -> &[usize] {
+        &self.segments_of_joint[j]
+    }
+    /// How the model's joints (the variables, mimic followers and locked joints) get their
+    /// values from the joint variables.
+    pub fn joint_map(&self) -> &JointMap {
+        &self.joint_map
     }
     /// A length scale of the robot in its unit: the sum of all link lengths and offsets.
     pub fn reach(&self) -> f64 {
@@ -579,5 +624,369 @@ impl Robot {
         for (v, j) in q.iter_mut().zip(&self.joints) {
             *v = v.clamp(j.lower, j.upper);
         }
+    }
+}
+
+/// What an old joint variable becomes when a robot is remapped: `mult · q_new[var] + off`, or
+/// a constant.
+#[derive(Debug, Clone, Copy)]
+enum NewValue {
+    /// `keep`: the old variable is the new variable `var` itself (`mult` 1, `off` 0).
+    Var {
+        var: usize,
+        mult: f64,
+        off: f64,
+        keep: bool,
+    },
+    Const(f64),
+}
+
+impl Robot {
+    /// The values of every model joint (mimic followers and locked joints included, in
+    /// declaration order) for the joint variables `q`; see [`JointMap::expand`].
+    pub fn model_joints(&self, q: &[f64]) -> Vec<f64> {
+        self.joint_map.expand(q)
+    }
+
+    /// The robot with the mimic relations `mimics`: each follower stops being a joint
+    /// variable and moves as `multiplier · leader + offset`, in the FK and the Jacobian.
+    ///
+    /// The leader's range becomes its own range intersected with the range that keeps every
+    /// follower inside the follower's limits, so solutions respect both. Errors name the
+    /// joint: an unknown follower or leader, a follower that is itself a leader or already
+    /// follows, a leader of another kind, non-finite numbers, or limits no leader value meets.
+    pub fn with_mimic(&self, mimics: &[Mimic]) -> Result<Robot> {
+        let bad = |m: String| Err(Error::InvalidRobot(format!("robot `{}`: {m}", self.name)));
+        let var = |name: &str| self.joints.iter().position(|j| j.name == name);
+        let mut new: Vec<Option<NewValue>> = vec![None; self.dof()];
+        for (k, m) in mimics.iter().enumerate() {
+            let Some(f) = var(&m.follower) else {
+                return bad(format!(
+                    "mimic joint `{}` is not a joint variable of the robot",
+                    m.follower
+                ));
+            };
+            let Some(l) = var(&m.leader) else {
+                return bad(format!(
+                    "joint `{}` mimics `{}`, which is not a joint variable of the robot",
+                    m.follower, m.leader
+                ));
+            };
+            if !(m.multiplier.is_finite() && m.offset.is_finite()) {
+                return bad(format!(
+                    "mimic joint `{}` has a non-finite multiplier or offset",
+                    m.follower
+                ));
+            }
+            if f == l {
+                return bad(format!("joint `{}` mimics itself", m.follower));
+            }
+            if mimics[..k].iter().any(|o| o.follower == m.follower) {
+                return bad(format!("joint `{}` mimics two joints", m.follower));
+            }
+            if mimics.iter().any(|o| o.follower == m.leader) {
+                return bad(format!(
+                    "joint `{}` mimics `{}`, which itself mimics a joint (chains of mimic joints are not supported)",
+                    m.follower, m.leader
+                ));
+            }
+            if self.joints[f].kind != self.joints[l].kind {
+                return bad(format!(
+                    "joint `{}` ({}) mimics `{}` ({}): a mimic joint must be of its leader's kind",
+                    m.follower,
+                    self.joints[f].kind.as_str(),
+                    m.leader,
+                    self.joints[l].kind.as_str()
+                ));
+            }
+            new[f] = Some(NewValue::Var {
+                var: l,
+                mult: m.multiplier,
+                off: m.offset,
+                keep: false,
+            });
+        }
+        // Renumber the variables that stay.
+        let mut next = 0;
+        let mut renumber = vec![usize::MAX; self.dof()];
+        for (v, n) in new.iter().enumerate() {
+            if n.is_none() {
+                renumber[v] = next;
+                next += 1;
+            }
+        }
+        let new: Vec<NewValue> = new
+            .iter()
+            .enumerate()
+            .map(|(v, n)| match *n {
+                Some(NewValue::Var { var, mult, off, .. }) => NewValue::Var {
+                    var: renumber[var],
+                    mult,
+                    off,
+                    keep: false,
+                },
+                Some(c) => c,
+                None => NewValue::Var {
+                    var: renumber[v],
+                    mult: 1.0,
+                    off: 0.0,
+                    keep: true,
+                },
+            })
+            .collect();
+        self.remap(&new)
+    }
+
+    /// The robot with the joints `locks` (name, value) held at those values: they stop being
+    /// joint variables (solve with the others), and mimic joints that follow them are held
+    /// too. Values are radians or the robot's length unit and must lie inside the joint's
+    /// limits; errors name the joint.
+    pub fn lock(&self, locks: &[(String, f64)]) -> Result<Robot> {
+        let bad = |m: String| Err(Error::InvalidRobot(format!("robot `{}`: {m}", self.name)));
+        let mut new: Vec<Option<NewValue>> = vec![None; self.dof()];
+        for (k, (name, value)) in locks.iter().enumerate() {
+            let Some(v) = self.joints.iter().position(|j| &j.name == name) else {
+                let known = self
+                    .joint_map
+                    .index(name)
+                    .map(|i| &self.joint_map.joints()[i]);
+                return match known.map(|m| m.role) {
+                    Some(JointRole::Mimic { leader, .. }) => bad(format!(
+                        "joint `{name}` mimics `{}`: lock `{}` instead",
+                        self.joint_map.joints()[leader].joint.name,
+                        self.joint_map.joints()[leader].joint.name
+                    )),
+                    Some(_) => bad(format!("joint `{name}` is already locked")),
+                    None => bad(format!(
+                        "cannot lock `{name}`: the robot has no such joint (joints: {})",
+                        self.joints
+                            .iter()
+                            .map(|j| j.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )),
+                };
+            };
+            if locks[..k].iter().any(|(o, _)| o == name) {
+                return bad(format!("joint `{name}` is locked twice"));
+            }
+            let j = &self.joints[v];
+            if !value.is_finite() {
+                return bad(format!(
+                    "joint `{name}`: the locked value {value} is not finite"
+                ));
+            }
+            let tol = 1e-12 * (1.0 + j.lower.abs().max(j.upper.abs()));
+            if *value < j.lower - tol || *value > j.upper + tol {
+                return bad(format!(
+                    "joint `{name}`: the locked value {value} is outside its limits [{}, {}]",
+                    j.lower, j.upper
+                ));
+            }
+            new[v] = Some(NewValue::Const(value.clamp(j.lower, j.upper)));
+        }
+        if new.iter().all(Option::is_some) {
+            return bad("every joint is locked: nothing is left to solve for".into());
+        }
+        let mut next = 0;
+        let new: Vec<NewValue> = new
+            .iter()
+            .map(|n| match n {
+                Some(c) => *c,
+                None => {
+                    next += 1;
+                    NewValue::Var {
+                        var: next - 1,
+                        mult: 1.0,
+                        off: 0.0,
+                        keep: true,
+                    }
+                }
+            })
+            .collect();
+        self.remap(&new)
+    }
+
+    /// The robot whose old joint variable `v` takes the value `new[v]` of the new variables.
+    fn remap(&self, new: &[NewValue]) -> Result<Robot> {
+        let bad = |m: String| Error::InvalidRobot(format!("robot `{}`: {m}", self.name));
+        let n_new = new
+            .iter()
+            .filter_map(|n| match n {
+                NewValue::Var { var, .. } => Some(var + 1),
+                NewValue::Const(_) => None,
+            })
+            .max()
+            .unwrap_or(0);
+        // The new variables: the old ones mapped with multiplier 1 and offset 0, their limits
+        // narrowed to keep every follower inside its own limits.
+        let mut joints: Vec<Option<Joint>> = vec![None; n_new];
+        for (v, n) in new.iter().enumerate() {
+            if let NewValue::Var {
+                var, keep: true, ..
+            } = *n
+            {
+                joints[var] = Some(self.joints[v].clone());
+            }
+        }
+        let mut joints: Vec<Joint> = joints
+            .into_iter()
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| bad("internal: a new joint variable has no leader".into()))?;
+        for (v, n) in new.iter().enumerate() {
+            let NewValue::Var {
+                var,
+                mult,
+                off,
+                keep: false,
+            } = *n
+            else {
+                continue;
+            };
+            let f = &self.joints[v];
+            let leader = &mut joints[var];
+            if mult == 0.0 {
+                if !f.contains(off) {
+                    return Err(bad(format!(
+                        "mimic joint `{}` is held at {off} by a zero multiplier, outside its limits [{}, {}]",
+                        f.name, f.lower, f.upper
+                    )));
+                }
+                continue;
+            }
+            let (a, b) = ((f.lower - off) / mult, (f.upper - off) / mult);
+            let (lo, hi) = (a.min(b), a.max(b));
+            let (new_lo, new_hi) = (leader.lower.max(lo), leader.upper.min(hi));
+            if new_lo > new_hi || new_lo.is_nan() || new_hi.is_nan() {
+                return Err(bad(format!(
+                    "mimic joint `{}` = {mult}·`{}` + {off} cannot stay inside its limits [{}, {}] for any value of `{}` in [{}, {}]",
+                    f.name, leader.name, f.lower, f.upper, leader.name, leader.lower, leader.upper
+                )));
+            }
+            leader.lower = new_lo;
+            leader.upper = new_hi;
+        }
+        let segments: Vec<Segment> = self
+            .segments
+            .iter()
+            .map(|s| {
+                let Some(v) = s.motion.joint() else {
+                    return s.clone();
+                };
+                let revolute = matches!(s.motion, Motion::Revolute(_));
+                let (theta, d, motion, scale) = match new[v] {
+                    NewValue::Var { var, mult, off, .. } => {
+                        let motion = if revolute {
+                            Motion::Revolute(var)
+                        } else {
+                            Motion::Prismatic(var)
+                        };
+                        // Exact for an ordinary joint: 1·s = s and θ + s·0 = θ.
+                        let shift = if off == 0.0 { 0.0 } else { s.scale * off };
+                        let (theta, d) = if revolute {
+                            (s.theta + shift, s.d)
+                        } else {
+                            (s.theta, s.d + shift)
+                        };
+                        (theta, d, motion, s.scale * mult)
+                    }
+                    NewValue::Const(x) => {
+                        let shift = s.scale * x;
+                        if revolute {
+                            (s.theta + shift, s.d, Motion::Fixed, 1.0)
+                        } else {
+                            (s.theta, s.d + shift, Motion::Fixed, 1.0)
+                        }
+                    }
+                };
+                Segment::new(s.name.clone(), s.parent, s.pre, theta, d, motion, s.post)
+                    .with_scale(scale)
+            })
+            .collect();
+        let ees: Vec<EndEffectorSpec> = self
+            .end_effectors
+            .iter()
+            .map(|e| EndEffectorSpec {
+                name: e.name.clone(),
+                segment: e.segment,
+                tool: e.tool,
+            })
+            .collect();
+        let mut robot = Robot::try_new(
+            self.name.clone(),
+            self.unit,
+            joints,
+            segments,
+            ees,
+            self.base,
+        )?
+        .with_description(self.description.clone());
+        // The model's joints: compose each old role with the new values of the variables.
+        let model = self.joint_map.joints();
+        let var_model = |var: usize| -> usize {
+            // The model joint of new variable `var`: the one mapped with multiplier 1, offset 0.
+            new.iter()
+                .enumerate()
+                .find_map(|(v, n)| match *n {
+                    NewValue::Var {
+                        var: w, keep: true, ..
+                    } if w == var => model.iter().position(|m| m.role == JointRole::Variable(v)),
+                    _ => None,
+                })
+                .unwrap_or(usize::MAX)
+        };
+        let roles: Vec<JointRole> = model
+            .iter()
+            .map(|m| {
+                let through = |v: usize, m1: f64, o1: f64, direct: bool| match new[v] {
+                    NewValue::Var {
+                        var,
+                        mult,
+                        off,
+                        keep,
+                    } => {
+                        if direct && keep {
+                            JointRole::Variable(var)
+                        } else {
+                            JointRole::Mimic {
+                                leader: var_model(var),
+                                multiplier: m1 * mult,
+                                offset: if off == 0.0 { o1 } else { m1 * off + o1 },
+                            }
+                        }
+                    }
+                    NewValue::Const(x) => JointRole::Locked(m1 * x + o1),
+                };
+                match m.role {
+                    JointRole::Variable(v) => through(v, 1.0, 0.0, true),
+                    JointRole::Mimic {
+                        leader,
+                        multiplier,
+                        offset,
+                    } => match model[leader].role {
+                        JointRole::Variable(v) => through(v, multiplier, offset, false),
+                        other => other,
+                    },
+                    JointRole::Locked(x) => JointRole::Locked(x),
+                }
+            })
+            .collect();
+        if roles
+            .iter()
+            .any(|r| matches!(r, JointRole::Mimic { leader, .. } if *leader == usize::MAX))
+        {
+            return Err(bad("internal: a mimic joint lost its leader".into()));
+        }
+        robot.joint_map = JointMap::from_joints(
+            model
+                .iter()
+                .zip(roles)
+                .map(|(m, role)| ModelJoint {
+                    joint: m.joint.clone(),
+                    role,
+                })
+                .collect(),
+        );
+        Ok(robot)
     }
 }

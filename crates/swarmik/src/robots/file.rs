@@ -56,7 +56,8 @@ pub enum RowType {
     Fixed,
 }
 
-/// A rigid transform in a file: translation and roll–pitch–yaw (in the file's angle unit).
+/// A rigid transform in a file: translation `xyz` with roll–pitch–yaw `rpy` (in the file's
+/// angle unit) or a unit quaternion `quat = [w, x, y, z]`, or a row-major 4×4 `matrix`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TransformSpec {
@@ -66,6 +67,73 @@ pub struct TransformSpec {
     /// Roll, pitch, yaw (`R = Rz(yaw)·Ry(pitch)·Rx(roll)`).
     #[serde(default)]
     pub rpy: [f64; 3],
+    /// A unit quaternion `[w, x, y, z]` (instead of `rpy`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quat: Option<[f64; 4]>,
+    /// A row-major 4×4 homogeneous matrix (instead of `xyz`, `rpy` and `quat`); its last row
+    /// must be `[0, 0, 0, 1]` and its rotation orthonormal within 1e-6.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub matrix: Option<[[f64; 4]; 4]>,
+}
+
+impl TransformSpec {
+    /// The frame, `ang` converting the file's angle unit to radians; `what` names the
+    /// transform in errors (`base`, `tool`, `chain \`left\` tool`).
+    pub fn to_frame(&self, ang: f64, what: &str) -> std::result::Result<Frame, String> {
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !finite(&self.xyz) || !finite(&self.rpy) {
+            return Err(format!("{what}: `xyz` or `rpy` has a non-finite value"));
+        }
+        if let Some(m) = &self.matrix {
+            if self.xyz != [0.0; 3] || self.rpy != [0.0; 3] || self.quat.is_some() {
+                return Err(format!(
+                    "{what}: give either `matrix` or `xyz` with `rpy` or `quat`, not both"
+                ));
+            }
+            if !m.iter().all(|r| finite(r)) {
+                return Err(format!("{what}: `matrix` has a non-finite entry"));
+            }
+            if m[3] != [0.0, 0.0, 0.0, 1.0] {
+                return Err(format!(
+                    "{what}: the last row of `matrix` must be [0, 0, 0, 1], got {:?}",
+                    m[3]
+                ));
+            }
+            let f = Frame::from_rows(m);
+            let e = f.orthonormality_error();
+            if e > 1e-6 {
+                return Err(format!(
+                    "{what}: the rotation part of `matrix` is not orthonormal (RᵀR differs from I by {e:.3e}; at most 1e-6)"
+                ));
+            }
+            return Ok(f);
+        }
+        if let Some(q) = self.quat {
+            if self.rpy != [0.0; 3] {
+                return Err(format!("{what}: give either `rpy` or `quat`, not both"));
+            }
+            if !finite(&q) {
+                return Err(format!("{what}: `quat` has a non-finite entry"));
+            }
+            let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if (n - 1.0).abs() > 1e-6 {
+                return Err(format!(
+                    "{what}: `quat = [w, x, y, z]` must be a unit quaternion (its norm is {n})"
+                ));
+            }
+            let uq = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                q[0], q[1], q[2], q[3],
+            ));
+            return Ok(Frame::from_parts(
+                uq.to_rotation_matrix().matrix(),
+                &nalgebra::Vector3::from(self.xyz),
+            ));
+        }
+        Ok(Frame::from_xyz_rpy(
+            self.xyz,
+            [self.rpy[0] * ang, self.rpy[1] * ang, self.rpy[2] * ang],
+        ))
+    }
 }
 
 /// One DH row of a robot file.
@@ -93,6 +161,10 @@ pub struct RowSpec {
     /// Joint limits `[lower, upper]`; required for prismatic joints; revolute default ±π.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub limits: Option<[f64; 2]>,
+    /// The joint moves the other way: θ = theta − q (or d = d − q), the Robotics Toolbox's
+    /// `flip`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub flip: bool,
 }
 
 /// One chain of a tree: a parent chain (or the base), rows, and optionally an end-effector.
@@ -176,9 +248,7 @@ impl RobotFile {
             AngleUnit::Rad => 1.0,
             AngleUnit::Deg => std::f64::consts::PI / 180.0,
         };
-        let xf = |t: &TransformSpec| {
-            Frame::from_xyz_rpy(t.xyz, [t.rpy[0] * ang, t.rpy[1] * ang, t.rpy[2] * ang])
-        };
+        let xf = |t: &TransformSpec, what: &str| t.to_frame(ang, what).map_err(&bad);
         let chains: Vec<ChainSpec> = match (self.joints.is_empty(), self.chains.is_empty()) {
             (false, true) => vec![ChainSpec {
                 name: "chain".into(),
@@ -313,11 +383,16 @@ impl RobotFile {
                         lower: limits[0],
                         upper: limits[1],
                     });
-                } else if row.limits.is_some() {
+                } else if row.limits.is_some() || row.flip {
                     return Err(bad(format!(
-                        "fixed row {} of chain `{}` cannot have limits",
+                        "fixed row {} of chain `{}` cannot have {}",
                         ri + 1,
-                        c.name
+                        c.name,
+                        if row.flip {
+                            "`flip` (nothing moves)"
+                        } else {
+                            "limits"
+                        }
                     )));
                 }
                 let seg_name = row
@@ -333,7 +408,7 @@ impl RobotFile {
                         Segment::dh_modified(seg_name, parent, a, alpha, d, theta, motion)
                     }
                 };
-                segments.push(seg);
+                segments.push(if row.flip { seg.with_scale(-1.0) } else { seg });
                 parent = Some(segments.len() - 1);
             }
             chain_end[ci] = parent;
@@ -341,7 +416,11 @@ impl RobotFile {
                 ees.push(EndEffectorSpec {
                     name: e.clone(),
                     segment: parent.unwrap_or(0),
-                    tool: c.tool.as_ref().map(xf).unwrap_or(Frame::IDENTITY),
+                    tool: match &c.tool {
+                        Some(t) if self.chains.is_empty() => xf(t, "tool")?,
+                        Some(t) => xf(t, &format!("chain `{}` tool", c.name))?,
+                        None => Frame::IDENTITY,
+                    },
                 });
             } else if c.tool.is_some() {
                 return Err(bad(format!(
@@ -353,7 +432,10 @@ impl RobotFile {
         if ees.is_empty() {
             return Err(bad("no chain declares an end_effector".into()));
         }
-        let base = self.base.as_ref().map(xf).unwrap_or(Frame::IDENTITY);
+        let base = match &self.base {
+            Some(t) => xf(t, "base")?,
+            None => Frame::IDENTITY,
+        };
         let mut robot = Robot::try_new(self.name.clone(), self.unit, joints, segments, ees, base)?
             .with_description(self.description.clone());
         if let Some(ideal) = &self.ideal_joints {

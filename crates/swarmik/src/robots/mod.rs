@@ -80,3 +80,85 @@ pub fn load(name_or_path: &str) -> Result<Robot> {
         })
     }
 }
+
+/// What a robot file is, told by its content (not its name).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FileKind {
+    /// A robot file (TOML, `docs/robot-files.md`).
+    Toml,
+    /// A URDF document (root element `<robot>`), whatever its extension (`.urdf`, `.xml`).
+    Urdf,
+    /// An MJCF document (root element `<mujoco>`).
+    Mjcf,
+}
+
+/// Tells the kind of a robot file from its text; a xacro file, or XML that is neither URDF
+/// nor MJCF, is an error saying so. `file` names the source in messages.
+pub fn file_kind(text: &str, file: &str) -> Result<FileKind> {
+    match crate::urdf::root_element(text) {
+        None => Ok(FileKind::Toml),
+        Some(_) if crate::urdf::is_xacro(text) => Err(Error::Urdf(format!(
+            "{file} is a xacro file (it uses xacro: macros or properties): expand it with `xacro {file} > robot.urdf` first"
+        ))),
+        Some("robot") => Ok(FileKind::Urdf),
+        Some("mujoco") => Ok(FileKind::Mjcf),
+        Some(other) => Err(Error::RobotFile {
+            file: file.to_string(),
+            message: format!(
+                "an XML file with root element <{other}>: expected <robot> (URDF) or <mujoco> (MJCF)"
+            ),
+        }),
+    }
+}
+
+/// Loads `--robot` with optional `base` and `tips`: a built-in name, or a robot file, URDF or
+/// MJCF file told apart by content ([`file_kind`]).
+///
+/// For a URDF, `base` defaults to the root link and `tips` to every leaf link; for an MJCF,
+/// `base` to the world body and `tips` to every leaf body (sites as `site:NAME`). Built-in
+/// robots and robot files take neither.
+pub fn load_with(name_or_path: &str, base: Option<&str>, tips: &[&str]) -> Result<Robot> {
+    let builtin_name = BUILTIN.iter().any(|(n, _)| *n == name_or_path);
+    let path = Path::new(name_or_path);
+    if builtin_name || !(path.exists() || name_or_path.contains(['/', '\\'])) {
+        if base.is_some() || !tips.is_empty() {
+            return Err(Error::InvalidRobot(format!(
+                "`{name_or_path}`: a base and tips apply only to URDF and MJCF files"
+            )));
+        }
+        return load(name_or_path);
+    }
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    let file = path.display().to_string();
+    match file_kind(&text, &file)? {
+        FileKind::Toml => {
+            if base.is_some() || !tips.is_empty() {
+                return Err(Error::InvalidRobot(format!(
+                    "{file}: a base and tips apply only to URDF and MJCF files"
+                )));
+            }
+            RobotFile::parse(&text, &file)?.build()
+        }
+        FileKind::Urdf => {
+            let with_file = |e: Error| match e {
+                Error::Urdf(m) => Error::Urdf(format!("{file}: {m}")),
+                other => other,
+            };
+            let (root, leaves) = crate::urdf::root_and_leaves(&text).map_err(with_file)?;
+            let base = base.unwrap_or(&root);
+            let tips: Vec<&str> = if tips.is_empty() {
+                leaves.iter().map(String::as_str).collect()
+            } else {
+                tips.to_vec()
+            };
+            crate::urdf::from_str(&text, base, &tips).map_err(with_file)
+        }
+        FileKind::Mjcf => crate::mjcf::from_str(&text, base, tips).map_err(|e| match e {
+            Error::Mjcf(m) => Error::Mjcf(format!("{file}: {m}")),
+            other => other,
+        }),
+    }
+}
