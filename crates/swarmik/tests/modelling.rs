@@ -481,3 +481,203 @@ fn ik_reaches_random_targets_on_every_feature() {
         );
     }
 }
+
+// ------------------------------------------------------------ bad input
+
+fn file_error(text: &str) -> String {
+    match swarmik::robots::RobotFile::parse(text, "test").and_then(|f| f.build()) {
+        Ok(r) => panic!("expected an error, got robot `{}`", r.name()),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn mentions(msg: &str, words: &[&str]) {
+    for w in words {
+        assert!(msg.contains(w), "message {msg:?} does not mention {w:?}");
+    }
+}
+
+#[test]
+fn bad_flip_and_frames_are_clear_errors() {
+    let head = "name = \"r\"\nunit = \"m\"\n";
+    let row = "[[joints]]\ntype = \"revolute\"\na = 0.2\n";
+    mentions(
+        &file_error(&format!(
+            "{head}{row}[[joints]]\ntype = \"fixed\"\nflip = true\n"
+        )),
+        &["fixed row 2", "`flip`"],
+    );
+    mentions(
+        &file_error(&format!("{head}{row}flip = 1\n")),
+        &["flip", "bool"],
+    );
+    let bad_frames = [
+        (
+            "base = { matrix = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1]] }",
+            vec!["base", "last row"],
+        ),
+        (
+            "base = { matrix = [[1, 0.1, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]] }",
+            vec!["base", "not orthonormal"],
+        ),
+        (
+            "tool = { xyz = [1, 0, 0], matrix = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]] }",
+            vec!["tool", "either `matrix`"],
+        ),
+        ("tool = { quat = [1, 0, 0, 0.5] }", vec!["tool", "unit quaternion"]),
+        (
+            "tool = { quat = [1, 0, 0, 0], rpy = [0, 0, 1] }",
+            vec!["tool", "either `rpy` or `quat`"],
+        ),
+        ("tool = { quat = [1, 0, 0] }", vec!["quat"]),
+        ("base = { matrix = [[1, 0, 0]] }", vec!["matrix"]),
+    ];
+    for (line, words) in bad_frames {
+        mentions(&file_error(&format!("{head}{line}\n{row}")), &words);
+    }
+}
+
+#[test]
+fn bad_locks_are_clear_errors() {
+    let r = mimic_robot(&["finger_a", "finger_b"]);
+    let err = |locks: &[(&str, f64)]| {
+        let l: Vec<(String, f64)> = locks.iter().map(|(n, v)| (n.to_string(), *v)).collect();
+        match r.lock(&l) {
+            Ok(_) => panic!("expected an error for {locks:?}"),
+            Err(e) => e.to_string(),
+        }
+    };
+    mentions(&err(&[("nope", 0.0)]), &["cannot lock `nope`", "j1, j2"]);
+    mentions(
+        &err(&[("j3", 0.0)]),
+        &["`j3` mimics `j2`", "lock `j2` instead"],
+    );
+    mentions(&err(&[("j1", 9.0)]), &["`j1`", "outside its limits"]);
+    mentions(&err(&[("j1", f64::NAN)]), &["`j1`", "not finite"]);
+    mentions(&err(&[("j1", 0.1), ("j1", 0.2)]), &["`j1` is locked twice"]);
+    let all: Vec<(&str, f64)> = ["j1", "j2", "j4", "j6", "fa"]
+        .into_iter()
+        .map(|n| (n, 0.01))
+        .collect();
+    mentions(&err(&all), &["every joint is locked"]);
+    let once = r.lock(&[("j1".into(), 0.1)]).expect("lock");
+    mentions(
+        &once.lock(&[("j1".into(), 0.1)]).unwrap_err().to_string(),
+        &["`j1` is already locked"],
+    );
+}
+
+fn mjcf_error(body: &str) -> String {
+    let text = format!("<mujoco model=\"m\"><compiler angle=\"radian\"/>{body}</mujoco>");
+    match swarmik::mjcf::from_str(&text, None, &[]) {
+        Ok(r) => panic!("expected an error, got robot `{}`", r.name()),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn bad_mjcf_is_a_clear_error_naming_the_body_or_joint() {
+    let wb = |inner: &str| format!("<worldbody>{inner}</worldbody>");
+    let cases: Vec<(String, Vec<&str>)> = vec![
+        (
+            wb(r#"<body name="b"><joint name="q" type="ball"/></body>"#),
+            vec!["joint `q`", "body `b`", "ball", "hinge and slide"],
+        ),
+        (
+            wb(r#"<body name="b"><freejoint/></body>"#),
+            vec!["body `b`", "free joint"],
+        ),
+        (
+            wb(r#"<body name="b"><joint name="q" type="slide"/></body>"#),
+            vec!["joint `q`", "unlimited slide", "range"],
+        ),
+        (
+            wb(r#"<body name="b"><joint name="q" range="1 -1"/></body>"#),
+            vec!["joint `q`", "lower end"],
+        ),
+        (
+            wb(r#"<body name="b"><joint name="q" axis="0 0 0"/></body>"#),
+            vec!["joint `q`", "zero axis"],
+        ),
+        (
+            wb(r#"<body name="b" pos="1 2"><joint name="q"/></body>"#),
+            vec!["body `b`", "`pos`", "3 numbers"],
+        ),
+        (
+            wb(r#"<body name="b" quat="1 0 0 0" euler="0 0 1"><joint name="q"/></body>"#),
+            vec!["body `b`", "one orientation"],
+        ),
+        (
+            wb(r#"<body name="b" class="nope"><joint name="q"/></body>"#),
+            vec!["body `b`", "unknown class `nope`"],
+        ),
+        (
+            wb(r#"<body name="b"><joint name="q" limited="maybe" range="0 1"/></body>"#),
+            vec!["joint `q`", "limited"],
+        ),
+        (
+            format!("<include file=\"x.xml\"/>{}", wb("")),
+            vec!["<include>"],
+        ),
+        (
+            "<worldbody><body name=\"b\">".to_string(),
+            vec!["malformed XML"],
+        ),
+        (String::new(), vec!["no <worldbody>"]),
+    ];
+    for (body, words) in cases {
+        mentions(&mjcf_error(&body), &words);
+    }
+    let text =
+        "<mujoco><worldbody><body name=\"b\"><joint name=\"q\"/></body></worldbody></mujoco>";
+    mentions(
+        &swarmik::mjcf::from_str(text, None, &["site:nope"])
+            .unwrap_err()
+            .to_string(),
+        &["site `nope`"],
+    );
+    mentions(
+        &swarmik::mjcf::from_str(text, Some("zz"), &["b"])
+            .unwrap_err()
+            .to_string(),
+        &["base body `zz`"],
+    );
+    mentions(
+        &swarmik::mjcf::from_str("<robot name=\"x\"/>", None, &[])
+            .unwrap_err()
+            .to_string(),
+        &["not <mujoco>"],
+    );
+}
+
+#[test]
+fn files_are_told_apart_by_content() {
+    use swarmik::robots::{file_kind, FileKind};
+    let urdf = std::fs::read_to_string(data("mimic_arm.urdf")).expect("read");
+    assert_eq!(file_kind(&urdf, "a.xml").expect("kind"), FileKind::Urdf);
+    let mj = std::fs::read_to_string(repo("robots/mjcf/ur5e_like.xml")).expect("read");
+    assert_eq!(file_kind(&mj, "a.urdf").expect("kind"), FileKind::Mjcf);
+    assert_eq!(
+        file_kind("name = \"r\"\nunit = \"m\"\n", "r.toml").expect("kind"),
+        FileKind::Toml
+    );
+    let xacro = "<?xml version=\"1.0\"?>\n<robot xmlns:xacro=\"http://www.ros.org/wiki/xacro\" name=\"r\"><xacro:arm/></robot>";
+    mentions(
+        &file_kind(xacro, "r.urdf.xacro").unwrap_err().to_string(),
+        &["xacro file", "expand it with `xacro"],
+    );
+    mentions(
+        &file_kind("<svg/>", "x.xml").unwrap_err().to_string(),
+        &["<svg>", "<robot> (URDF) or <mujoco> (MJCF)"],
+    );
+    // A URDF saved as .xml loads like a .urdf, with the root link and leaves as defaults.
+    let dir = std::env::temp_dir().join(format!("swarmik-modelling-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let xml = dir.join("arm.xml");
+    std::fs::write(&xml, &urdf).expect("write");
+    let r = swarmik::robots::load_with(xml.to_str().expect("utf-8"), None, &[]).expect("loads");
+    let ees: Vec<&str> = r.end_effectors().iter().map(|e| e.name.as_str()).collect();
+    assert_eq!(ees, ["finger_a", "finger_b"]);
+    assert_eq!(r.dof(), 5);
+    std::fs::remove_dir_all(&dir).expect("cleanup");
+}

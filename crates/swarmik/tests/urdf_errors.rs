@@ -164,7 +164,49 @@ fn unsupported_joint_kinds() {
         let text = robot(&["b", "t"], &[joint("q1", kind, "b", "t", LIMIT)]);
         expect_err(&text, "b", &["t"], &["q1", kind, "not supported"]);
     }
-    let mimic = robot(
+    // Mimic joints are supported, but not chains of them, nor leaders off the paths.
+    let chain = robot(
+        &["b", "l1", "l2", "t"],
+        &[
+            joint("q1", "revolute", "b", "l1", LIMIT),
+            joint(
+                "q2",
+                "revolute",
+                "l1",
+                "l2",
+                &format!(r#"{LIMIT}<mimic joint="q1" multiplier="2"/>"#),
+            ),
+            joint(
+                "q3",
+                "revolute",
+                "l2",
+                "t",
+                &format!(r#"{LIMIT}<mimic joint="q2"/>"#),
+            ),
+        ],
+    );
+    expect_err(&chain, "b", &["t"], &["q3", "mimics `q2`", "not supported"]);
+    let off_path = robot(
+        &["b", "l1", "t", "x"],
+        &[
+            joint("q1", "revolute", "b", "l1", LIMIT),
+            joint("qx", "revolute", "b", "x", LIMIT),
+            joint(
+                "q2",
+                "revolute",
+                "l1",
+                "t",
+                &format!(r#"{LIMIT}<mimic joint="qx"/>"#),
+            ),
+        ],
+    );
+    expect_err(
+        &off_path,
+        "b",
+        &["t"],
+        &["q2", "mimics `qx`", "add a tip below it"],
+    );
+    let unknown = robot(
         &["b", "l1", "t"],
         &[
             joint("q1", "revolute", "b", "l1", LIMIT),
@@ -173,11 +215,36 @@ fn unsupported_joint_kinds() {
                 "revolute",
                 "l1",
                 "t",
-                &format!(r#"{LIMIT}<mimic joint="q1" multiplier="2"/>"#),
+                &format!(r#"{LIMIT}<mimic joint="nope"/>"#),
             ),
         ],
     );
-    expect_err(&mimic, "b", &["t"], &["q2", "mimic", "not supported"]);
+    expect_err(
+        &unknown,
+        "b",
+        &["t"],
+        &["q2", "mimics `nope`", "not in the URDF"],
+    );
+    // Limits no leader value meets: q2 = 10·q1 + 5 with q2 in LIMIT.
+    let impossible = robot(
+        &["b", "l1", "t"],
+        &[
+            joint("q1", "revolute", "b", "l1", LIMIT),
+            joint(
+                "q2",
+                "revolute",
+                "l1",
+                "t",
+                &format!(r#"{LIMIT}<mimic joint="q1" multiplier="0.001" offset="50"/>"#),
+            ),
+        ],
+    );
+    expect_err(
+        &impossible,
+        "b",
+        &["t"],
+        &["mimic joint `q2`", "cannot stay inside its limits"],
+    );
     // Only fixed joints: nothing to solve for.
     let fixed = robot(&["b", "t"], &[joint("f", "fixed", "b", "t", "")]);
     expect_err(&fixed, "b", &["t"], &["no revolute"]);
