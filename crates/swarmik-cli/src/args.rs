@@ -1,12 +1,12 @@
 //! Argument parsing shared by several subcommands.
 
 use anyhow::{bail, Context, Result};
-use swarmik::kinematics::JointKind;
+use swarmik::model::JointKind;
 use swarmik::Robot;
 
 /// Loads `--robot`: a built-in name or a robot file.
 pub fn load_robot(name: &str) -> Result<Robot> {
-    Ok(swarmik::robots::load_with(name, None, &[])?)
+    Ok(swarmik::model::load_with(name, None, &[])?)
 }
 
 /// Parses a comma-separated list of numbers, naming the bad token on error.
@@ -90,7 +90,12 @@ pub fn joints_from_values(
     if as_listed {
         q = map.variables_from_listed(&q)?;
     }
-    robot.check_joints(&q, allow_outside).map_err(|e| {
+    let checked = if allow_outside {
+        robot.check_joints_ignoring_limits(&q)
+    } else {
+        robot.check_joints(&q)
+    };
+    checked.map_err(|e| {
         if matches!(e, swarmik::Error::OutsideLimits { .. }) {
             anyhow::anyhow!("{e} (pass --allow-outside-limits to evaluate it anyway)")
         } else {
@@ -173,17 +178,17 @@ pub fn load_robot_opts(a: &RobotArgs, default_tips: bool) -> Result<Robot> {
     if path.is_file() && !default_tips {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read {}", path.display()))?;
-        match swarmik::robots::file_kind(&text, &a.robot)? {
-            swarmik::robots::FileKind::Urdf if a.base.is_none() || tips.is_empty() => {
+        match swarmik::model::file_kind(&text, &a.robot)? {
+            swarmik::model::FileKind::Urdf if a.base.is_none() || tips.is_empty() => {
                 bail!("a URDF robot needs --base LINK and --tip LINK[,LINK...] (`swarmik robots --robot {}` lists its links' joints)", a.robot)
             }
-            swarmik::robots::FileKind::Mjcf if tips.is_empty() => {
+            swarmik::model::FileKind::Mjcf if tips.is_empty() => {
                 bail!("an MJCF robot needs --tip BODY|site:NAME[,...] (and optionally --base BODY)")
             }
             _ => {}
         }
     }
-    let robot = swarmik::robots::load_with(&a.robot, a.base.as_deref(), &tips)?;
+    let robot = swarmik::model::load_with(&a.robot, a.base.as_deref(), &tips)?;
     match &a.lock {
         None => Ok(robot),
         Some(l) => Ok(robot.lock(&parse_lock(l)?)?),

@@ -4,7 +4,7 @@ use anyhow::Result;
 use clap::Args;
 use serde_json::{json, Value};
 use std::process::ExitCode;
-use swarmik::kinematics::{JointKind, JointRole};
+use swarmik::model::{JointKind, JointRole};
 use swarmik::Robot;
 
 /// Arguments of `swarmik robots`.
@@ -42,8 +42,8 @@ pub fn run(a: RobotsArgs) -> Result<ExitCode> {
             true,
         )?),
         None => {
-            for name in swarmik::robots::builtin_names() {
-                all.push(swarmik::robots::builtin(name)?);
+            for name in swarmik::model::builtin_names() {
+                all.push(swarmik::model::builtin(name)?);
             }
         }
     }

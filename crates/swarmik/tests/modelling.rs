@@ -7,10 +7,9 @@
 use serde_json::Value;
 use std::time::Duration;
 use swarmik::bench_ik::{bench_ik, BenchIkConfig};
-use swarmik::goal::Goal;
-use swarmik::kinematics::{BatchFk, JointRole};
-use swarmik::solve::{Solver, SolverConfig};
-use swarmik::{Frame, Robot};
+use swarmik::kinematics::BatchFk;
+use swarmik::model::JointRole;
+use swarmik::{Frame, Goal, Robot, Solver};
 
 fn data(name: &str) -> String {
     format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"))
@@ -54,15 +53,15 @@ fn matrix_error(f: &Frame, m: &Value) -> f64 {
 }
 
 fn flip_robot(name: &str) -> Robot {
-    swarmik::robots::load(&data(name)).expect("robot file loads")
+    swarmik::model::load(&data(name)).expect("robot file loads")
 }
 
 fn mimic_robot(tips: &[&str]) -> Robot {
-    swarmik::urdf::from_file(data("mimic_arm.urdf"), "base", tips).expect("URDF loads")
+    swarmik::model::urdf::from_file(data("mimic_arm.urdf"), "base", tips).expect("URDF loads")
 }
 
 fn mjcf(path: &str, tips: &[&str]) -> Robot {
-    swarmik::mjcf::from_file(repo(path), None, tips).expect("MJCF loads")
+    swarmik::model::mjcf::from_file(repo(path), None, tips).expect("MJCF loads")
 }
 
 // ------------------------------------------------------------ independent references
@@ -74,7 +73,7 @@ fn flipped_dh_joints_match_the_robotics_toolbox() {
         let file = r["file"].as_str().expect("file");
         let robot = flip_robot(file);
         assert_eq!(robot.segments()[0].scale(), -1.0, "{file}: joint 1 flipped");
-        let mut unflipped = swarmik::robots::RobotFile::parse(
+        let mut unflipped = swarmik::model::RobotFile::parse(
             &std::fs::read_to_string(data(file)).expect("read"),
             file,
         )
@@ -395,7 +394,7 @@ fn base_and_tool_as_matrix_or_quaternion_equal_rpy() {
         )
     };
     let build = |t: String| {
-        swarmik::robots::RobotFile::parse(&t, "test")
+        swarmik::model::RobotFile::parse(&t, "test")
             .expect("parse")
             .build()
             .expect("build")
@@ -436,8 +435,7 @@ fn base_and_tool_as_matrix_or_quaternion_equal_rpy() {
 // ------------------------------------------------------------ IK on every feature
 
 fn ik_success_rate(robot: &Robot, samples: usize) -> (usize, usize) {
-    let solver =
-        Solver::new(SolverConfig::for_algorithm("hybrid").expect("config")).expect("solver");
+    let solver = Solver::default();
     let cfg = BenchIkConfig {
         samples,
         seed: 17,
@@ -450,7 +448,7 @@ fn ik_success_rate(robot: &Robot, samples: usize) -> (usize, usize) {
     let rep = bench_ik(robot, &cfg, "hybrid", |r, targets, _, _| {
         i += 1;
         let goal = Goal::full_pose(targets.to_vec());
-        match solver.solve(r, &goal, i) {
+        match solver.solve_seeded(r, &goal, i) {
             Ok(rep) => rep.joints,
             Err(_) => r.middle(),
         }
@@ -485,7 +483,7 @@ fn ik_reaches_random_targets_on_every_feature() {
 // ------------------------------------------------------------ bad input
 
 fn file_error(text: &str) -> String {
-    match swarmik::robots::RobotFile::parse(text, "test").and_then(|f| f.build()) {
+    match swarmik::model::RobotFile::parse(text, "test").and_then(|f| f.build()) {
         Ok(r) => panic!("expected an error, got robot `{}`", r.name()),
         Err(e) => e.to_string(),
     }
@@ -569,7 +567,7 @@ fn bad_locks_are_clear_errors() {
 
 fn mjcf_error(body: &str) -> String {
     let text = format!("<mujoco model=\"m\"><compiler angle=\"radian\"/>{body}</mujoco>");
-    match swarmik::mjcf::from_str(&text, None, &[]) {
+    match swarmik::model::mjcf::from_str(&text, None, &[]) {
         Ok(r) => panic!("expected an error, got robot `{}`", r.name()),
         Err(e) => e.to_string(),
     }
@@ -631,19 +629,19 @@ fn bad_mjcf_is_a_clear_error_naming_the_body_or_joint() {
     let text =
         "<mujoco><worldbody><body name=\"b\"><joint name=\"q\"/></body></worldbody></mujoco>";
     mentions(
-        &swarmik::mjcf::from_str(text, None, &["site:nope"])
+        &swarmik::model::mjcf::from_str(text, None, &["site:nope"])
             .unwrap_err()
             .to_string(),
         &["site `nope`"],
     );
     mentions(
-        &swarmik::mjcf::from_str(text, Some("zz"), &["b"])
+        &swarmik::model::mjcf::from_str(text, Some("zz"), &["b"])
             .unwrap_err()
             .to_string(),
         &["base body `zz`"],
     );
     mentions(
-        &swarmik::mjcf::from_str("<robot name=\"x\"/>", None, &[])
+        &swarmik::model::mjcf::from_str("<robot name=\"x\"/>", None, &[])
             .unwrap_err()
             .to_string(),
         &["not <mujoco>"],
@@ -652,7 +650,7 @@ fn bad_mjcf_is_a_clear_error_naming_the_body_or_joint() {
 
 #[test]
 fn files_are_told_apart_by_content() {
-    use swarmik::robots::{file_kind, FileKind};
+    use swarmik::model::{file_kind, FileKind};
     let urdf = std::fs::read_to_string(data("mimic_arm.urdf")).expect("read");
     assert_eq!(file_kind(&urdf, "a.xml").expect("kind"), FileKind::Urdf);
     let mj = std::fs::read_to_string(repo("robots/mjcf/ur5e_like.xml")).expect("read");
@@ -675,7 +673,7 @@ fn files_are_told_apart_by_content() {
     std::fs::create_dir_all(&dir).expect("dir");
     let xml = dir.join("arm.xml");
     std::fs::write(&xml, &urdf).expect("write");
-    let r = swarmik::robots::load_with(xml.to_str().expect("utf-8"), None, &[]).expect("loads");
+    let r = swarmik::model::load_with(xml.to_str().expect("utf-8"), None, &[]).expect("loads");
     let ees: Vec<&str> = r.end_effectors().iter().map(|e| e.name.as_str()).collect();
     assert_eq!(ees, ["finger_a", "finger_b"]);
     assert_eq!(r.dof(), 5);

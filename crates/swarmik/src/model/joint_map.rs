@@ -11,7 +11,7 @@
 //! Together this is the affine map `q_model = M · q + c` from the variables to the model's
 //! joint vector. The robot applies it before its forward kinematics by folding it into its
 //! segments: a follower's segment is moved by the leader's variable with the multiplier as its
-//! joint-variable scale ([`crate::kinematics::Segment::scale`]) and the offset added to its
+//! joint-variable scale ([`crate::model::Segment::scale`]) and the offset added to its
 //! constant θ (or d); a locked joint's segment becomes a constant one. The Jacobian's column of
 //! a variable sums the motions of every segment it moves, each times its scale, which is the
 //! chain rule `J_q = J_model · M`. So every FK (scalar and batch), the Jacobian, the swarm and

@@ -11,7 +11,7 @@
 //!     </body>
 //!   </worldbody>
 //! </mujoco>"#;
-//! let robot = swarmik::mjcf::from_str(text, None, &["site:tip"]).unwrap();
+//! let robot = swarmik::model::mjcf::from_str(text, None, &["site:tip"]).unwrap();
 //! assert_eq!(robot.dof(), 1);
 //! let pose = &robot.fk(&[std::f64::consts::FRAC_PI_2]).unwrap()[0];
 //! assert!((pose.p[1] - 0.5).abs() < 1e-12 && (pose.p[2] - 0.1).abs() < 1e-12);
@@ -25,7 +25,7 @@
 //! are clear errors naming the body.
 
 use crate::error::{Error, Result};
-use crate::kinematics::{
+use crate::model::{
     EndEffectorSpec, FixedTransform, Frame, Joint, JointKind, LengthUnit, Motion, Robot, Segment,
 };
 use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3};

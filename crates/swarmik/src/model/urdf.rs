@@ -11,7 +11,7 @@
 //!     <parent link="l1"/> <child link="tip"/> <origin xyz="0.5 0 0"/>
 //!   </joint>
 //! </robot>"#;
-//! let robot = swarmik::urdf::from_str(text, "base", &["tip"]).unwrap();
+//! let robot = swarmik::model::urdf::from_str(text, "base", &["tip"]).unwrap();
 //! assert_eq!(robot.dof(), 1);
 //! assert_eq!(robot.end_effectors()[0].name, "tip");
 //! let pose = &robot.fk(&[std::f64::consts::FRAC_PI_2]).unwrap()[0];
@@ -46,7 +46,7 @@
 //! A joint with `<mimic joint="L" multiplier="m" offset="o"/>` follows its leader `L`:
 //! `value = m · L + o` (`multiplier` defaults to 1, `offset` to 0). It is not a joint variable:
 //! the joint order lists the other joints only, and the follower's motion enters the FK and the
-//! Jacobian through its leader (see [`crate::kinematics::JointMap`]). The leader must also be
+//! Jacobian through its leader (see [`crate::model::JointMap`]). The leader must also be
 //! on a base → tip path and of the same kind; its range is narrowed so that every follower
 //! stays inside the follower's own limits. A mimic joint off the paths is ignored, like every
 //! joint there.
@@ -58,7 +58,7 @@
 //! the base; xacro files (expand them with `xacro` first).
 
 use crate::error::{Error, Result};
-use crate::kinematics::{
+use crate::model::{
     EndEffectorSpec, FixedTransform, Frame, Joint, JointKind, LengthUnit, Mimic, Motion, Robot,
     Segment,
 };
