@@ -76,6 +76,7 @@ impl Target {
                 let list = p
                     .as_array()
                     .ok_or_else(|| bad("`poses` must be a list of 4×4 matrices"))?;
+                check_poses_shape(list)?;
                 TargetPoses::Poses(
                     list.iter()
                         .enumerate()
@@ -186,6 +187,48 @@ impl From<Target> for Value {
     }
 }
 
+/// Catches the common shape mistakes of `poses` before the per-matrix checks: one matrix
+/// without the outer list, or a flat list of numbers.
+fn check_poses_shape(list: &[Value]) -> Result<()> {
+    let bad = |m: String| Error::InvalidTarget(m);
+    let is_number_row = |v: &Value| {
+        v.as_array()
+            .is_some_and(|r| !r.is_empty() && r.iter().all(Value::is_number))
+    };
+    if !list.is_empty() && list.iter().all(Value::is_number) {
+        return Err(bad(format!(
+            "`poses` is a flat list of {} numbers: give each pose as 4 rows of 4 numbers, inside the list of poses (\"poses\": [[[r00, r01, r02, x], [..], [..], [0, 0, 0, 1]]])",
+            list.len()
+        )));
+    }
+    if (3..=4).contains(&list.len()) && list.iter().all(is_number_row) {
+        return Err(bad(
+            "`poses` is one 4×4 matrix, not a list of them: write \"poses\": [[[1, 0, 0, x], ...]] (one matrix per end-effector, inside the outer list)".into(),
+        ));
+    }
+    for (i, m) in list.iter().enumerate() {
+        if !m
+            .as_array()
+            .is_some_and(|rows| rows.iter().all(Value::is_array))
+        {
+            return Err(bad(format!(
+                "poses[{i}] is not a 4×4 matrix (a list of 4 rows, each a list of 4 numbers): {}",
+                short(m)
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// A JSON value cut to a short excerpt for a message.
+fn short(v: &Value) -> String {
+    let t = v.to_string();
+    match t.char_indices().nth(60) {
+        Some((k, _)) => format!("{}…", &t[..k]),
+        None => t,
+    }
+}
+
 fn numbers(v: &Value, what: &str) -> Result<Vec<f64>> {
     let a = v
         .as_array()
@@ -254,6 +297,15 @@ mod tests {
     #[test]
     fn errors_name_the_field() {
         let cases = [
+            (
+                r#"{"poses": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}"#,
+                "`poses` is one 4×4 matrix, not a list of them: write \"poses\": [[[1, 0, 0, x], ...]]",
+            ),
+            (
+                r#"{"poses": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}"#,
+                "`poses` is a flat list of 16 numbers",
+            ),
+            (r#"{"poses": [[[1, 0, 0, 0]], 5]}"#, "poses[1] is not a 4×4 matrix"),
             (r#"{"joints": [1, 2], "poses": []}"#, "not both"),
             (r#"{"pose": []}"#, "unknown target field `pose`"),
             (
