@@ -120,33 +120,37 @@ fn print_robot(r: &Robot) {
         JointKind::Revolute => format!("[{:>8.2}, {:>8.2}] deg", lo.to_degrees(), hi.to_degrees()),
         JointKind::Prismatic => format!("[{lo:>8.2}, {hi:>8.2}] {}", r.unit()),
     };
-    for j in r.joints() {
-        println!(
-            "    {:<8} {:<9} {}",
-            j.name,
-            j.kind.as_str(),
-            range(j.kind, j.lower, j.upper)
-        );
-    }
+    // Every joint of the model in declaration order: the variables (with their ranges, a
+    // mimic leader's narrowed by its followers), the mimic followers and the locked joints.
     let map = r.joint_map();
+    let w = map
+        .joints()
+        .iter()
+        .map(|m| m.joint.name.chars().count())
+        .max()
+        .unwrap_or(8)
+        .max(8);
     for m in map.joints() {
+        let (name, kind) = (&m.joint.name, m.joint.kind.as_str());
         match m.role {
-            JointRole::Variable(_) => {}
+            JointRole::Variable(i) => {
+                let j = &r.joints()[i];
+                println!(
+                    "    {name:<w$} {kind:<9} {}",
+                    range(j.kind, j.lower, j.upper)
+                );
+            }
             JointRole::Mimic {
                 leader,
                 multiplier,
                 offset,
             } => println!(
-                "    {:<8} {:<9} {}  mimic: {multiplier} · {} + {offset}",
-                m.joint.name,
-                m.joint.kind.as_str(),
+                "    {name:<w$} {kind:<9} {}  mimic: {multiplier} · {} + {offset}",
                 range(m.joint.kind, m.joint.lower, m.joint.upper),
                 map.joints()[leader].joint.name
             ),
             JointRole::Locked(x) => println!(
-                "    {:<8} {:<9} locked at {}",
-                m.joint.name,
-                m.joint.kind.as_str(),
+                "    {name:<w$} {kind:<9} locked at {}",
                 match m.joint.kind {
                     JointKind::Revolute => format!("{:.4} deg", x.to_degrees()),
                     JointKind::Prismatic => format!("{x} {}", r.unit()),
