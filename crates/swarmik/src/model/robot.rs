@@ -335,7 +335,7 @@ pub struct EndEffector {
 }
 
 /// An immutable robot model. Build it with [`Robot::try_new`] or load it with
-/// [`crate::robots`].
+/// [`crate::model::load`] (or `load_with` for URDF and MJCF files).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
     name: String,
