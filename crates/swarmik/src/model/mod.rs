@@ -9,11 +9,16 @@ mod builtin;
 pub mod file;
 pub mod frame;
 pub mod joint;
+pub mod joint_map;
+pub mod mjcf;
 pub mod robot;
 pub mod urdf;
 
-pub use builtin::{builtin, builtin_names, from_file, load, BUILTIN};
+pub use builtin::{
+    builtin, builtin_names, file_kind, from_file, load, load_with, FileKind, BUILTIN,
+};
 pub use file::{AngleUnit, ChainSpec, Convention, RobotFile, RowSpec, RowType, TransformSpec};
 pub use frame::Frame;
 pub use joint::{Joint, JointKind};
+pub use joint_map::{JointMap, JointRole, Mimic, ModelJoint};
 pub use robot::{EndEffector, EndEffectorSpec, FixedTransform, LengthUnit, Motion, Robot, Segment};
