@@ -39,6 +39,11 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // A misspelt kernel level would otherwise be ignored silently.
+    if let Err(e) = swarmik::simd::requested_level() {
+        eprintln!("error: {e}");
+        return ExitCode::from(1);
+    }
     let result = match cli.command {
         Command::Robots(a) => cmd_robots::run(a),
         Command::Fk(a) => cmd_fk::run(a),

@@ -14,10 +14,9 @@
 //! assert_eq!(poses.len(), 1);
 //! ```
 
-mod aligned;
 pub mod bench_ik;
 #[macro_use]
-mod cpu;
+pub mod simd;
 pub mod error;
 pub mod goal;
 pub mod kinematics;
@@ -26,8 +25,6 @@ pub mod pso;
 pub mod refine;
 pub mod robots;
 pub mod seed;
-#[cfg(target_arch = "x86_64")]
-mod simd;
 pub mod solutions;
 pub mod solve;
 pub mod track;

@@ -16,12 +16,11 @@ use crate::kinematics::{
     PoseLanes, Robot, LANES,
 };
 use crate::pso::Objective;
+#[cfg(target_arch = "x86_64")]
+use crate::simd::fitness;
+use crate::simd::fitness::FitnessTerms;
+use crate::simd::Kernels;
 use serde::{Deserialize, Serialize};
-
-#[cfg(target_arch = "x86_64")]
-mod lanes;
-#[cfg(target_arch = "x86_64")]
-use lanes::{avx2, avx512};
 
 /// Physical success tolerances, in SI units (converted through the robot's unit when used).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -90,11 +89,8 @@ pub struct PoseObjective<'a> {
     upper: Vec<f64>,
     /// 1.0 where the orientation term counts, 0.0 for position-only targets.
     orientation_on: Vec<f64>,
-    /// Whether the CPU has AVX2 (the chunk fitness then runs in `objective/lanes.rs`).
-    avx2: bool,
-    /// Whether the CPU has AVX-512 F and DQ (the fitness of a chunk pair then runs in
-    /// `objective/lanes.rs`).
-    avx512: bool,
+    /// The fitness kernels, chosen at construction (`simd/fitness.rs`).
+    kernels: Kernels,
     /// A fitness above this cannot meet the tolerances (see [`goal_fitness_bound`]).
     goal_bound: f64,
 }
@@ -151,8 +147,7 @@ impl<'a> PoseObjective<'a> {
             upper: robot.upper(),
             orientation_on,
             goal,
-            avx2: crate::cpu::has_avx2(),
-            avx512: crate::cpu::has_avx512(),
+            kernels: Kernels::detect(),
         })
     }
 
@@ -204,28 +199,34 @@ impl<'a> PoseObjective<'a> {
     }
 
     /// The fitness of each lane of one batch-FK chunk, `Σ_ee e_p + λ·e_R`, over every lane
-    /// (the padding lanes of a short chunk too): on a CPU with AVX2 in `objective/lanes.rs`,
-    /// else here; both give the same bits.
+    /// (the padding lanes of a short chunk too): with AVX2 in `simd/fitness.rs`, else here;
+    /// both give the same bits.
     #[inline(always)]
-    #[allow(unsafe_code)]
     fn chunk_fitness(&self, poses: &ChunkPoses<'_>) -> Lanes {
         #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
-            // SAFETY: `self.avx2` is set only when the CPU has AVX2.
-            return unsafe { avx2::chunk_fitness(self, poses) };
+        if let Some(avx2) = self.kernels.avx2() {
+            return fitness::chunk(avx2, &self.terms(), poses);
         }
         self.chunk_fitness_lanes(poses)
     }
 
-    /// The fitness of two chunks, lanes 0–3 from `lo` and 4–7 from `hi`: with AVX-512 in
-    /// `objective/lanes.rs`, else two [`PoseObjective::chunk_fitness`]; the same bits.
+    /// What the fitness sums, for the kernels.
     #[inline(always)]
-    #[allow(unsafe_code)]
+    fn terms(&self) -> FitnessTerms<'_> {
+        FitnessTerms {
+            targets: &self.goal.targets,
+            orientation_on: &self.orientation_on,
+            lambda: self.lambda,
+        }
+    }
+
+    /// The fitness of two chunks, lanes 0–3 from `lo` and 4–7 from `hi`: with AVX-512 in
+    /// `simd/fitness.rs`, else two [`PoseObjective::chunk_fitness`]; the same bits.
+    #[inline(always)]
     fn pair_fitness(&self, lo: &ChunkPoses<'_>, hi: &ChunkPoses<'_>) -> [f64; 2 * LANES] {
         #[cfg(target_arch = "x86_64")]
-        if self.avx512 {
-            // SAFETY: `self.avx512` is set only when the CPU has AVX-512 F and DQ.
-            return unsafe { avx512::pair_fitness(self, lo, hi) };
+        if let Some(avx512) = self.kernels.avx512() {
+            return fitness::pair(avx512, &self.terms(), lo, hi);
         }
         let (a, b) = (self.chunk_fitness(lo), self.chunk_fitness(hi));
         std::array::from_fn(|l| if l < LANES { a[l] } else { b[l - LANES] })
@@ -489,9 +490,9 @@ mod tests {
     }
 
     /// The batch fitness (lanes, no frames) equals the fitness of single-FK poses bit for
-    /// bit, for full-pose and position-only targets and batch sizes around the lane count.
-    #[test]
-    fn batch_fitness_equals_frame_fitness() -> Result<()> {
+    /// bit on `kernels`, for full-pose and position-only targets and batch sizes around the
+    /// lane count and the eight lanes of an AVX-512 chunk.
+    fn batch_fitness_equals_frame_fitness(kernels: Kernels) -> Result<()> {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         for name in ["articulated6_big", "dual_arm17", "scara4"] {
             let robot = crate::robots::builtin(name)?;
@@ -502,9 +503,11 @@ mod tests {
                         t.mode = GoalMode::PositionOnly;
                     }
                 }
-                let obj = PoseObjective::new(&robot, goal.clone(), 0.1, Tolerances::default())?;
+                let mut obj = PoseObjective::new(&robot, goal.clone(), 0.1, Tolerances::default())?;
+                obj.kernels = kernels;
                 let mut ws = obj.workspace();
-                for n in [1, 3, 4, 5, 13] {
+                ws.batch = BatchFk::with_kernels(&robot, kernels);
+                for n in [1, 3, 4, 5, 8, 13, 16] {
                     let xs: Vec<f64> = (0..n * robot.dof())
                         .map(|i| {
                             let j = i % robot.dof();
@@ -529,5 +532,24 @@ mod tests {
             }
         }
         Ok(())
+    }
+
+    #[test]
+    fn portable_batch_fitness_equals_frame_fitness() -> Result<()> {
+        batch_fitness_equals_frame_fitness(Kernels::portable())
+    }
+
+    #[test]
+    #[cfg_attr(not(swarmik_cpu_avx2), ignore = "this CPU has no AVX2 and FMA")]
+    fn avx2_batch_fitness_equals_frame_fitness() -> Result<()> {
+        let level = crate::simd::CpuLevel::Avx2;
+        batch_fitness_equals_frame_fitness(Kernels::exactly(level).expect("AVX2 (build.rs)"))
+    }
+
+    #[test]
+    #[cfg_attr(not(swarmik_cpu_avx512), ignore = "this CPU has no AVX-512")]
+    fn avx512_batch_fitness_equals_frame_fitness() -> Result<()> {
+        let level = crate::simd::CpuLevel::Avx512;
+        batch_fitness_equals_frame_fitness(Kernels::exactly(level).expect("AVX-512 (build.rs)"))
     }
 }

@@ -9,15 +9,7 @@ use super::sincos::sin_cos_lanes;
 use crate::error::Result;
 use nalgebra::DMatrix;
 
-#[cfg(target_arch = "x86_64")]
-#[macro_use]
-mod kernel;
-#[cfg(target_arch = "x86_64")]
-mod avx2;
-#[cfg(target_arch = "x86_64")]
-mod avx512;
-
-use crate::cpu::{has_avx2, has_avx512};
+use crate::simd::{CpuLevel, Kernels};
 
 impl Robot {
     /// Poses of every end-effector (in [`Robot::end_effectors`] order) for joint vector `q`.
@@ -33,22 +25,11 @@ impl Robot {
 
     /// Allocation-free FK into `out` (one frame per end-effector), using `ws` for the
     /// intermediate frames. `q` must have [`Robot::dof`] values (not checked).
-    pub fn fk_into(&self, q: &[f64], ws: &mut FkWorkspace, out: &mut [Frame]) {
-        #[cfg(target_arch = "x86_64")]
-        if crate::cpu::has_fma() {
-            // SAFETY: the CPU has FMA.
-            #[allow(unsafe_code)]
-            return unsafe { self.fk_into_fma(q, ws, out) };
-        }
-        self.fk_into_body(q, ws, out);
-    }
-
-    /// [`Robot::fk_into`] compiled with hardware FMA (the frames' fused multiply-adds in
+    ///
+    /// Compiled with hardware FMA where the CPU has it (the frames' fused multiply-adds in
     /// hardware: the same bits as the software `fma` of a CPU without it, faster).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "fma")]
-    fn fk_into_fma(&self, q: &[f64], ws: &mut FkWorkspace, out: &mut [Frame]) {
-        self.fk_into_body(q, ws, out);
+    pub fn fk_into(&self, q: &[f64], ws: &mut FkWorkspace, out: &mut [Frame]) {
+        Kernels::detect().fused(|| self.fk_into_body(q, ws, out));
     }
 
     #[inline(always)]
@@ -234,7 +215,7 @@ impl PoseLanes {
 /// chain of [`BatchFk`] carries the three rows at once, so three independent dependency
 /// chains keep the floating-point units busy.
 #[derive(Debug, Clone, Copy)]
-struct RowLanes<const N: usize> {
+pub(crate) struct RowLanes<const N: usize> {
     x: [f64; N],
     y: [f64; N],
     z: [f64; N],
@@ -376,7 +357,7 @@ fn joint_and_post<const N: usize>(
 
 /// How [`BatchFk`] applies one `Pre`/`Post` transform, chosen once per robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum LinkOp {
+pub(crate) enum LinkOp {
     /// Nothing to do (identity, or `Tx(0)·Rx(0)`).
     Identity,
     /// `Tx(a)` (α = 0 exactly: cos α = 1, sin α = 0).
@@ -422,7 +403,7 @@ impl LinkOp {
 
 /// Where a segment's chain continues from.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum From {
+pub(crate) enum From {
     /// The running row (the parent is the previous segment).
     Running,
     /// The robot base.
@@ -433,24 +414,24 @@ enum From {
 
 /// Per-segment plan of [`BatchFk`], fixed at construction.
 #[derive(Debug, Clone, Copy)]
-struct Step {
-    from: From,
-    pre: LinkOp,
+pub(crate) struct Step {
+    pub(crate) from: From,
+    pub(crate) pre: LinkOp,
     /// Whether `Tz(d)` is needed (d varies, or is a non-zero constant).
-    with_d: bool,
-    post: LinkOp,
+    pub(crate) with_d: bool,
+    pub(crate) post: LinkOp,
     /// The frame is read later by an end-effector or by a child other than the next segment
     /// (which takes it straight from the running row).
-    keep: bool,
+    pub(crate) keep: bool,
 }
 
 /// `cos θ`, `sin θ` and `d` of one segment for every lane of the current chunk.
 #[derive(Debug, Clone, Copy)]
 #[repr(align(32))]
-struct JointLanes {
-    c: L,
-    s: L,
-    d: L,
+pub(crate) struct JointLanes {
+    pub(crate) c: L,
+    pub(crate) s: L,
+    pub(crate) d: L,
 }
 
 impl JointLanes {
@@ -487,39 +468,40 @@ struct JointPart<const N: usize> {
 #[derive(Debug, Clone)]
 pub struct BatchFk {
     /// Lane frames of the segments marked `keep`.
-    frames: Vec<PoseLanes>,
-    steps: Vec<Step>,
+    pub(crate) frames: Vec<PoseLanes>,
+    pub(crate) steps: Vec<Step>,
     /// `(segment, joint, θ₀)` of every revolute segment.
-    revolute: Vec<(usize, usize, f64)>,
+    pub(crate) revolute: Vec<(usize, usize, f64)>,
     /// `(segment, joint, d₀)` of every prismatic segment.
-    prismatic: Vec<(usize, usize, f64)>,
+    pub(crate) prismatic: Vec<(usize, usize, f64)>,
     /// Per segment: `(cos θ, sin θ, d)` lanes for the current chunk.
-    joints: Vec<JointLanes>,
+    pub(crate) joints: Vec<JointLanes>,
     /// Per joint: its values in the current chunk.
-    qt: Vec<L>,
+    pub(crate) qt: Vec<L>,
     /// The sine/cosine constants for the AVX2 kernel.
     #[cfg(target_arch = "x86_64")]
-    sin_cos_k: Box<kernel::SinCosK<LANES>>,
+    pub(crate) sin_cos_k: Box<crate::simd::fk::SinCosK<LANES>>,
     /// Per end-effector: its segment and, unless the identity, its tool.
-    ees: Vec<(usize, Option<Frame>)>,
+    pub(crate) ees: Vec<(usize, Option<Frame>)>,
     /// Per end-effector: its poses for the current chunk.
-    ee_poses: Vec<PoseLanes>,
-    base: PoseLanes,
-    dof: usize,
+    pub(crate) ee_poses: Vec<PoseLanes>,
+    pub(crate) base: PoseLanes,
+    pub(crate) dof: usize,
     n_segments: usize,
-    /// Whether to run the AVX2 kernel (true only if the CPU has AVX2).
-    avx2: bool,
-    /// The AVX-512 kernel's scratch space: present exactly when chunk visits run that kernel
-    /// on eight joint vectors at a time (only if the CPU has AVX-512 F and DQ, and AVX2).
+    /// The kernels chosen at construction (or by [`BatchFk::set_kernel`]).
+    kernels: Kernels,
+    /// The AVX-512 kernel's scratch space: present exactly when `kernels` has AVX-512, and
+    /// chunk visits then run that kernel on eight joint vectors at a time.
     #[cfg(target_arch = "x86_64")]
-    wide: Option<Box<avx512::Wide>>,
+    pub(crate) wide: Option<Box<crate::simd::fk::Wide>>,
 }
 
 /// Which implementation of the chunk kernel a [`BatchFk`] runs. Both perform the same
 /// IEEE-754 operations in the same order, so they give the same bits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BatchKernel {
-    /// The widest vector instructions this CPU has (detected at run time): AVX-512 for
+    /// The widest vector instructions this CPU has (detected at run time, capped by the
+    /// environment variable `SWARMIK_CPU`, see [`crate::simd`]): AVX-512 for
     /// [`BatchFk::eval_lanes`]'s chunks of more than [`LANES`] joint vectors, which it
     /// evaluates eight at a time, AVX2 for the rest and for [`BatchFk::eval`], else the
     /// portable kernel. The default.
@@ -531,8 +513,13 @@ pub enum BatchKernel {
 }
 
 impl BatchFk {
-    /// Scratch space for `robot`.
+    /// Scratch space for `robot`, with the kernels of [`BatchKernel::Auto`].
     pub fn new(robot: &Robot) -> BatchFk {
+        Self::with_kernels(robot, Kernels::detect())
+    }
+
+    /// Scratch space for `robot` running `kernels`.
+    pub(crate) fn with_kernels(robot: &Robot, kernels: Kernels) -> BatchFk {
         let base = PoseLanes::splat(robot.base());
         let segs = robot.segments();
         let n = segs.len();
@@ -595,52 +582,44 @@ impl BatchFk {
             joints,
             qt: vec![[0.0; LANES]; robot.dof()],
             #[cfg(target_arch = "x86_64")]
-            sin_cos_k: Box::new(avx2::constants()),
+            sin_cos_k: Box::new(crate::simd::fk::constants()),
             ee_poses: vec![base; ees.len()],
             ees,
             base,
             dof: robot.dof(),
             n_segments: n,
-            avx2: false,
+            kernels: Kernels::portable(),
             #[cfg(target_arch = "x86_64")]
             wide: None,
         };
-        fk.set_kernel(BatchKernel::Auto);
+        fk.use_kernels(kernels);
         fk
     }
 
     /// Chooses the chunk kernel (default [`BatchKernel::Auto`]); the results are the same
     /// bits either way, so this matters only for speed comparisons.
     pub fn set_kernel(&mut self, kernel: BatchKernel) {
-        self.avx2 = kernel != BatchKernel::Portable && has_avx2();
-        #[cfg(target_arch = "x86_64")]
-        {
-            let wide = kernel == BatchKernel::Auto && self.avx2 && has_avx512();
-            self.wide = wide.then(|| Box::new(avx512::Wide::new(self)));
-        }
+        let k = Kernels::detect();
+        self.use_kernels(match kernel {
+            BatchKernel::Auto => k,
+            BatchKernel::Avx2 => k.at_most(CpuLevel::Avx2),
+            BatchKernel::Portable => Kernels::portable(),
+        });
     }
 
-    /// Whether chunk visits run the AVX-512 kernel.
-    fn avx512(&self) -> bool {
+    /// Runs `kernels` from now on.
+    fn use_kernels(&mut self, kernels: Kernels) {
+        self.kernels = kernels;
         #[cfg(target_arch = "x86_64")]
         {
-            self.wide.is_some()
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            false
+            let wide = kernels.avx512().is_some();
+            self.wide = wide.then(|| Box::new(crate::simd::fk::Wide::new(self)));
         }
     }
 
     /// The name of the widest chunk kernel in use: `"avx512"`, `"avx2"` or `"portable"`.
     pub fn kernel_name(&self) -> &'static str {
-        if self.avx512() {
-            "avx512"
-        } else if self.avx2 {
-            "avx2"
-        } else {
-            "portable"
-        }
+        self.kernels.level().name()
     }
 
     /// Evaluates `qs.len() / dof` joint vectors stored one after another (particle-major),
@@ -652,58 +631,11 @@ impl BatchFk {
         let n = qs.len() / self.dof.max(1);
         assert!(out.len() >= n * ne, "BatchFk::eval: output too short");
         self.check_robot(robot);
-        if self.avx2 {
-            self.eval_avx2_checked(qs, out);
-        } else {
-            self.chunks(qs, &mut Unpack { out, ne }, Self::chunk);
-        }
-    }
-
-    /// [`BatchFk::eval`] with the AVX2 kernel and unpacking, compiled for AVX2.
-    #[allow(unsafe_code)]
-    fn eval_avx2_checked(&mut self, qs: &[f64], out: &mut [Frame]) {
         #[cfg(target_arch = "x86_64")]
-        {
-            debug_assert!(has_avx2());
-            // SAFETY: only called when `self.avx2` is true, which `new` and `set_kernel`
-            // allow only if `has_avx2()`, so the CPU executes every instruction
-            // `eval_avx2` may contain.
-            unsafe { self.eval_avx2(qs, out) }
+        if let Some(avx2) = self.kernels.avx2() {
+            return crate::simd::fk::eval(avx2, self, qs, out);
         }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            let ne = self.ees.len();
-            self.chunks(qs, &mut Unpack { out, ne }, Self::chunk);
-        }
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn eval_avx2(&mut self, qs: &[f64], out: &mut [Frame]) {
-        let ne = self.ees.len();
-        let dof = self.dof;
-        let n = qs.len() / dof.max(1);
-        let mut start = 0;
-        while start < n {
-            let m = (n - start).min(LANES);
-            avx2::chunk(self, &qs[start * dof..(start + m) * dof], m);
-            let poses = ChunkPoses {
-                frames: &self.frames,
-                tooled: &self.ee_poses,
-                ees: &self.ees,
-            };
-            let o = &mut out[start * ne..(start + m) * ne];
-            if m == LANES {
-                for k in 0..ne {
-                    let mut lanes = o.iter_mut().skip(k).step_by(ne);
-                    let out4 = std::array::from_fn(|_| lanes.next().expect("four lanes"));
-                    avx2::unpack(poses.get(k), out4);
-                }
-            } else {
-                Unpack { out: o, ne }.visit(0, m, &poses);
-            }
-            start += m;
-        }
+        self.chunks(qs, &mut Unpack { out, ne }, Self::chunk);
     }
 
     /// Evaluates `qs.len() / dof` joint vectors (particle-major) [`LANES`] at a time and,
@@ -739,26 +671,28 @@ impl BatchFk {
         );
     }
 
-    /// Checks the robot, then evaluates the chunks with the widest vector instructions this
-    /// CPU has. All paths perform the same IEEE-754 operations in the same order (fused
-    /// multiply-adds exactly where the portable code calls `mul_add`; Rust fuses nothing on
-    /// its own), so they give the same bits; only the register width and the instruction
-    /// encoding differ.
+    /// Checks the robot, then evaluates the chunks with the kernels chosen at construction
+    /// (`crate::simd::fk` for AVX2 and AVX-512). All perform the same IEEE-754 operations in
+    /// the same order (fused multiply-adds exactly where the portable code calls `mul_add`;
+    /// Rust fuses nothing on its own), so they give the same bits; only the register width
+    /// and the instruction encoding differ.
     fn run<V: ChunkVisitor>(&mut self, robot: &Robot, qs: &[f64], visit: &mut V) {
         self.check_robot(robot);
-        if self.avx512() {
-            self.chunks_avx512_checked(qs, visit);
-        } else if self.avx2 {
-            self.chunks_avx2_checked(qs, visit);
-        } else {
-            self.chunks(qs, visit, Self::chunk);
+        #[cfg(target_arch = "x86_64")]
+        if let Some(avx512) = self.kernels.avx512() {
+            return crate::simd::fk::chunks_wide(avx512, self, qs, visit);
         }
+        #[cfg(target_arch = "x86_64")]
+        if let Some(avx2) = self.kernels.avx2() {
+            return crate::simd::fk::chunks(avx2, self, qs, visit);
+        }
+        self.chunks(qs, visit, Self::chunk);
     }
 
     /// Every chunk of `qs`: `kernel` (the portable [`BatchFk::chunk`] or the AVX2 one), then
     /// `visit`.
     #[inline(always)]
-    fn chunks<V: ChunkVisitor>(
+    pub(crate) fn chunks<V: ChunkVisitor>(
         &mut self,
         qs: &[f64],
         visit: &mut V,
@@ -780,81 +714,6 @@ impl BatchFk {
         }
     }
 
-    /// [`BatchFk::chunks`] with the AVX2 kernel, compiled for AVX2.
-    #[allow(unsafe_code)]
-    fn chunks_avx2_checked<V: ChunkVisitor>(&mut self, qs: &[f64], visit: &mut V) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            debug_assert!(has_avx2());
-            // SAFETY: only called when `self.avx2` is true, which `new` and `set_kernel`
-            // allow only if `has_avx2()`, so the CPU executes every instruction
-            // `chunks_avx2` may contain.
-            unsafe { self.chunks_avx2(qs, visit) }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        self.chunks(qs, visit, Self::chunk);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn chunks_avx2<V: ChunkVisitor>(&mut self, qs: &[f64], visit: &mut V) {
-        self.chunks(qs, visit, |fk, chunk, m| avx2::chunk(fk, chunk, m));
-    }
-
-    /// [`BatchFk::chunks`] with the AVX-512 kernel: eight joint vectors at a time, visited
-    /// as two chunks of [`LANES`]; a remainder of at most [`LANES`] on the AVX2 kernel.
-    #[allow(unsafe_code)]
-    fn chunks_avx512_checked<V: ChunkVisitor>(&mut self, qs: &[f64], visit: &mut V) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            debug_assert!(has_avx2() && has_avx512());
-            // SAFETY: only called when `self.wide` is present, which `set_kernel` allows
-            // only if the CPU has AVX2 and AVX-512 F and DQ, so it executes every
-            // instruction `chunks_avx512` may contain.
-            unsafe { self.chunks_avx512(qs, visit) }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        self.chunks(qs, visit, Self::chunk);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma,avx512f,avx512dq")]
-    fn chunks_avx512<V: ChunkVisitor>(&mut self, qs: &[f64], visit: &mut V) {
-        // Taken out for the loop (the kernel borrows `self` and it apart), then put back.
-        let Some(mut wide) = self.wide.take() else {
-            return self.chunks(qs, visit, |fk, chunk, m| avx2::chunk(fk, chunk, m));
-        };
-        let dof = self.dof;
-        let n = qs.len() / dof.max(1);
-        let mut start = 0;
-        while start < n {
-            let m = (n - start).min(avx512::WIDE);
-            let chunk = &qs[start * dof..(start + m) * dof];
-            if m <= LANES {
-                avx2::chunk(self, chunk, m);
-            } else {
-                avx512::chunk(self, &mut wide, chunk, m);
-            }
-            let lo = ChunkPoses {
-                frames: &self.frames,
-                tooled: &self.ee_poses,
-                ees: &self.ees,
-            };
-            if m > LANES {
-                let hi = ChunkPoses {
-                    frames: &wide.frames_hi,
-                    tooled: &wide.ee_poses_hi,
-                    ees: &self.ees,
-                };
-                visit.visit_pair(start, m, &lo, &hi);
-            } else {
-                visit.visit(start, m, &lo);
-            }
-            start += m;
-        }
-        self.wide = Some(wide);
-    }
-
     /// Phases 1 and 2, and the tools, for the `m` joint vectors of `chunk`.
     #[inline(always)]
     fn chunk(&mut self, chunk: &[f64], m: usize) {
@@ -866,7 +725,7 @@ impl BatchFk {
 
     /// The poses of the end-effectors with a tool.
     #[inline(always)]
-    fn apply_tools(&mut self) {
+    pub(crate) fn apply_tools(&mut self) {
         for ((seg, tool), pose) in self.ees.iter().zip(self.ee_poses.iter_mut()) {
             if let Some(t) = tool {
                 *pose = self.frames[*seg].compose(t);
@@ -878,7 +737,8 @@ impl BatchFk {
 /// What [`BatchFk`] does with each chunk's poses: a closure of [`BatchFk::eval_lanes`], or
 /// the unpacking of [`BatchFk::eval`] (a type of its own so that it is inlined into the
 /// chunk loop).
-trait ChunkVisitor {
+pub(crate) trait ChunkVisitor {
+    /// Joint vectors `start..start + m` (`m ≤ LANES`) are done, their poses in `poses`.
     fn visit(&mut self, start: usize, m: usize, poses: &ChunkPoses<'_>);
     /// Joint vectors `start..start + m` (`LANES < m ≤ 2·LANES`), lanes 0–3 in `lo` and the
     /// rest in `hi`: by default two visits.
@@ -915,9 +775,9 @@ impl<F: FnMut(usize, usize, &ChunkPoses<'_>)> ChunkVisitor for F {
 }
 
 /// [`BatchFk::eval`]'s visitor: one [`Frame`] per joint vector and end-effector.
-struct Unpack<'a> {
-    out: &'a mut [Frame],
-    ne: usize,
+pub(crate) struct Unpack<'a> {
+    pub(crate) out: &'a mut [Frame],
+    pub(crate) ne: usize,
 }
 
 impl ChunkVisitor for Unpack<'_> {
@@ -937,9 +797,9 @@ impl ChunkVisitor for Unpack<'_> {
 /// The end-effector poses of one chunk of [`BatchFk::eval_lanes`].
 #[derive(Debug, Clone, Copy)]
 pub struct ChunkPoses<'a> {
-    frames: &'a [PoseLanes],
-    tooled: &'a [PoseLanes],
-    ees: &'a [(usize, Option<Frame>)],
+    pub(crate) frames: &'a [PoseLanes],
+    pub(crate) tooled: &'a [PoseLanes],
+    pub(crate) ees: &'a [(usize, Option<Frame>)],
 }
 
 impl ChunkPoses<'_> {
@@ -967,7 +827,7 @@ impl ChunkPoses<'_> {
 /// The chunk's joint values joint-major: `qt[j][l]` is joint `j` of lane `l` (lanes `m..`
 /// repeat lane 0, so stay finite).
 #[inline(always)]
-fn transpose(chunk: &[f64], dof: usize, m: usize, qt: &mut [L]) {
+pub(crate) fn transpose(chunk: &[f64], dof: usize, m: usize, qt: &mut [L]) {
     let row = |l: usize| {
         if l < m {
             &chunk[l * dof..][..dof]
@@ -1041,14 +901,10 @@ mod tests {
     use super::*;
     use crate::robots;
 
-    /// The dispatched path (AVX-512 and AVX2 where the CPU has them), the AVX2-only path and
-    /// the portable path give the same bits on every built-in robot and the shipped URDF
-    /// arms, for batch sizes that are and are not multiples of [`LANES`] and of eight.
-    #[test]
-    fn dispatched_and_portable_paths_agree_bit_for_bit() {
-        if !has_avx2() {
-            eprintln!("this CPU has no AVX2: only the portable path runs");
-        }
+    /// The kernels `kernels` give the bits of the portable path ([`BatchFk::chunk`]) through
+    /// [`BatchFk::eval`] and [`BatchFk::eval_lanes`], on every built-in robot and the shipped
+    /// URDF arms, for batch sizes that are and are not multiples of [`LANES`] and of eight.
+    fn agrees_with_portable(kernels: Kernels) {
         let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/urdf/");
         let mut all: Vec<(String, Robot)> = robots::builtin_names()
             .into_iter()
@@ -1059,6 +915,7 @@ mod tests {
                 .expect("shipped URDF");
             all.push((file.to_string(), robot));
         }
+        let level = kernels.level();
         for (name, robot) in &all {
             let dof = robot.dof();
             let ne = robot.end_effectors().len();
@@ -1072,13 +929,15 @@ mod tests {
                     })
                     .collect();
                 let bits = |f: &Frame| [f.x, f.y, f.z, f.p].map(|v| v.map(f64::to_bits));
-                let mut batch = BatchFk::new(robot);
-                let widest = match (has_avx2(), has_avx512()) {
-                    (true, true) => "avx512",
-                    (true, false) => "avx2",
-                    _ => "portable",
+                let mut portable = vec![Frame::IDENTITY; n * ne];
+                let mut reference = BatchFk::with_kernels(robot, Kernels::portable());
+                let mut unpack = Unpack {
+                    out: &mut portable,
+                    ne,
                 };
-                assert_eq!(batch.kernel_name(), widest);
+                reference.chunks(&qs, &mut unpack, BatchFk::chunk);
+                let mut batch = BatchFk::with_kernels(robot, kernels);
+                assert_eq!(batch.kernel_name(), level.name());
                 let mut fast = vec![Frame::IDENTITY; n * ne];
                 batch.eval(robot, &qs, &mut fast);
                 let mut lanes = vec![Frame::IDENTITY; n * ne];
@@ -1089,38 +948,47 @@ mod tests {
                         }
                     }
                 });
-                let mut portable = vec![Frame::IDENTITY; n * ne];
-                let mut unpack = Unpack {
-                    out: &mut portable,
-                    ne,
-                };
-                batch.chunks(&qs, &mut unpack, BatchFk::chunk);
-                let mut narrow = BatchFk::new(robot);
-                narrow.set_kernel(BatchKernel::Avx2);
-                let mut by_avx2 = vec![Frame::IDENTITY; n * ne];
-                narrow.eval_lanes(robot, &qs, |start, m, poses| {
-                    for k in 0..ne {
-                        for l in 0..m {
-                            by_avx2[(start + l) * ne + k] = poses.get(k).lane(l);
-                        }
-                    }
-                });
-                for (a, c) in by_avx2.iter().zip(&portable) {
-                    assert_eq!(bits(a), bits(c), "{name}, n = {n}: BatchKernel::Avx2");
-                }
-                let mut chosen = BatchFk::new(robot);
-                chosen.set_kernel(BatchKernel::Portable);
-                assert_eq!(chosen.kernel_name(), "portable");
-                let mut public = vec![Frame::IDENTITY; n * ne];
-                chosen.eval(robot, &qs, &mut public);
-                for (a, c) in public.iter().zip(&portable) {
-                    assert_eq!(bits(a), bits(c), "{name}, n = {n}: BatchKernel::Portable");
-                }
                 for ((a, b), c) in fast.iter().zip(&lanes).zip(&portable) {
-                    assert_eq!(bits(a), bits(c), "{name}, n = {n}: eval");
-                    assert_eq!(bits(b), bits(c), "{name}, n = {n}: eval_lanes");
+                    assert_eq!(bits(a), bits(c), "{name}, n = {n}, {level}: eval");
+                    assert_eq!(bits(b), bits(c), "{name}, n = {n}, {level}: eval_lanes");
                 }
             }
         }
+    }
+
+    #[test]
+    fn portable_kernel_is_the_reference() {
+        agrees_with_portable(Kernels::portable());
+    }
+
+    #[test]
+    #[cfg_attr(not(swarmik_cpu_avx2), ignore = "this CPU has no AVX2 and FMA")]
+    fn avx2_kernel_agrees_bit_for_bit() {
+        let k = Kernels::exactly(CpuLevel::Avx2).expect("the CPU has AVX2 (build.rs)");
+        agrees_with_portable(k);
+    }
+
+    #[test]
+    #[cfg_attr(not(swarmik_cpu_avx512), ignore = "this CPU has no AVX-512")]
+    fn avx512_kernel_agrees_bit_for_bit() {
+        let k = Kernels::exactly(CpuLevel::Avx512).expect("the CPU has AVX-512 (build.rs)");
+        agrees_with_portable(k);
+    }
+
+    /// [`BatchKernel`] picks the process level, at most AVX2, or the portable kernel.
+    #[test]
+    fn batch_kernel_choices_follow_the_process_level() {
+        let robot = robots::builtin("articulated6_big").expect("built-in robot");
+        let mut batch = BatchFk::new(&robot);
+        assert_eq!(batch.kernel_name(), crate::simd::level().name());
+        batch.set_kernel(BatchKernel::Avx2);
+        assert_eq!(
+            batch.kernel_name(),
+            crate::simd::level().min(CpuLevel::Avx2).name()
+        );
+        batch.set_kernel(BatchKernel::Portable);
+        assert_eq!(batch.kernel_name(), "portable");
+        batch.set_kernel(BatchKernel::Auto);
+        assert_eq!(batch.kernel_name(), crate::simd::level().name());
     }
 }

@@ -25,7 +25,7 @@ pub mod observer;
 pub mod polish;
 pub mod schedule;
 pub mod swarm;
-mod words;
+pub(crate) mod words;
 
 pub use config::{BoundaryMode, SwarmConfig, ValidSwarmConfig};
 pub use mutation::{MutationConfig, StagnationDetector};

@@ -18,8 +18,9 @@ use super::objective::Objective;
 use super::observer::{IterationState, NoObserver, Observer};
 use super::polish::{NoPolish, Polish};
 use super::words::RunRng;
-use crate::aligned::Aligned;
 use crate::error::{Error, Result};
+use crate::simd::aligned::Aligned;
+use crate::simd::Kernels;
 
 /// Why a run stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -293,10 +294,12 @@ impl<'a, O: Objective> Run<'a, O> {
         let slo: Vec<f64> = lo.iter().zip(&range).map(|(l, r)| l - widen * r).collect();
         let shi: Vec<f64> = hi.iter().zip(&range).map(|(h, r)| h + widen * r).collect();
         let vmax: Vec<f64> = range.iter().map(|r| cfg.velocity_clamp * r).collect();
-        let tiles = Tiles::new(n, &vmax, &slo, &shi);
+        // The run's kernels: chosen once, for the moves and the random words.
+        let kernels = Kernels::detect();
+        let tiles = Tiles::new(n, &vmax, &slo, &shi, kernels);
         // The largest bulk draw: the initialisation's 2·n·d 64-bit words, or a move's.
         let words = (4 * n * d).max(move_words(n * d));
-        let rng = RunRng::new(ChaCha8Rng::seed_from_u64(seed), words);
+        let rng = RunRng::with_kernels(ChaCha8Rng::seed_from_u64(seed), words, kernels);
         let diagonal = range.iter().map(|r| r * r).sum::<f64>().sqrt();
         Self {
             cfg,
@@ -620,25 +623,6 @@ impl<'a, O: Objective> Run<'a, O> {
     }
 }
 
-/// `Tiles::$name`: [`Tiles::move_loop`] compiled for the CPU features `$features` (only
-/// callable where the CPU has them).
-macro_rules! move_compiled_for {
-    ($name:ident, $features:literal) => {
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = $features)]
-        fn $name<const REFLECT: bool>(
-            &self,
-            x: &mut [f64],
-            v: &mut [f64],
-            p: &[f64],
-            r: &[u32],
-            wc: [f64; 3],
-        ) {
-            self.move_loop::<REFLECT>(x, v, p, r, wc);
-        }
-    };
-}
-
 /// Particles per tile: the clamp and reflect moves run over groups of this many particles.
 const TILE_PARTICLES: usize = 8;
 
@@ -653,10 +637,12 @@ struct Tiles {
     vmax: Aligned<f64>,
     slo: Aligned<f64>,
     shi: Aligned<f64>,
+    /// The run's kernels (the move's compiled copy).
+    kernels: Kernels,
 }
 
 impl Tiles {
-    fn new(n: usize, vmax: &[f64], slo: &[f64], shi: &[f64]) -> Self {
+    fn new(n: usize, vmax: &[f64], slo: &[f64], shi: &[f64], kernels: Kernels) -> Self {
         let n = n.min(TILE_PARTICLES);
         let tile = |v: &[f64]| Aligned::repeat(v, n);
         Self {
@@ -664,6 +650,7 @@ impl Tiles {
             vmax: tile(vmax),
             slo: tile(slo),
             shi: tile(shi),
+            kernels,
         }
     }
 
@@ -694,11 +681,9 @@ impl Tiles {
     /// The clamp (`REFLECT = false`) or reflect move of every coordinate: positions `x`,
     /// velocities `v`, personal bests `p` (all `n·d`, point-major) and the random words `r`
     /// ([`move_words`] of them: coordinate `k` takes `r[k]` for `r1` and `r[n·d + k]` for
-    /// `r2`); `wc = [w, c1, c2]`. On a CPU with
-    /// AVX-512 (F, DQ, VL), or else AVX2 and FMA, the same loop runs compiled for it, eight
-    /// or four coordinates at a time;
-    /// the compiler keeps every IEEE-754 operation as written (its fused multiply-adds are
-    /// the loop's `mul_add`s, and it fuses nothing on its own), so all give the same bits.
+    /// `r2`); `wc = [w, c1, c2]`. The same loop runs compiled for the run's kernels
+    /// (`simd/swarm_move.rs`: AVX-512 F, DQ, VL, or AVX2 and FMA, eight or four coordinates
+    /// at a time), with the same bits.
     fn move_all<const REFLECT: bool>(
         &self,
         x: &mut [f64],
@@ -707,29 +692,8 @@ impl Tiles {
         r: &[u32],
         wc: [f64; 3],
     ) {
-        #[cfg(target_arch = "x86_64")]
-        if crate::cpu::has_avx512() {
-            // SAFETY: the CPU has the features `move_avx512` is compiled for.
-            #[allow(unsafe_code)]
-            unsafe {
-                self.move_avx512::<REFLECT>(x, v, p, r, wc)
-            };
-            return;
-        }
-        #[cfg(target_arch = "x86_64")]
-        if crate::cpu::has_avx2() {
-            // SAFETY: the CPU has the features `move_avx2` is compiled for.
-            #[allow(unsafe_code)]
-            unsafe {
-                self.move_avx2::<REFLECT>(x, v, p, r, wc)
-            };
-            return;
-        }
-        self.move_loop::<REFLECT>(x, v, p, r, wc);
+        crate::simd::swarm_move::widest(self.kernels, || self.move_loop::<REFLECT>(x, v, p, r, wc));
     }
-
-    move_compiled_for!(move_avx2, "avx2,fma");
-    move_compiled_for!(move_avx512, "avx512f,avx512dq,avx512vl");
 
     /// The loop of [`Tiles::move_all`]: the groups of [`TILE_PARTICLES`] particles (the
     /// last one possibly shorter) one after another.
@@ -931,11 +895,10 @@ mod tests {
         assert!(unit_u32(u32::MAX) < 1.0);
     }
 
-    /// The move compiled for AVX-512 (when this CPU has it) gives the bits of the portable
-    /// loop, for both edges, on coordinates inside, across and far outside the box, with NaN
-    /// velocities, and for lengths that leave every remainder of the 8-wide loop.
-    #[test]
-    fn move_kernels_agree_bit_for_bit() {
+    /// The move compiled for `kernels` gives the bits of the portable loop, for both edges,
+    /// on coordinates inside, across and far outside the box, with NaN velocities, and for
+    /// lengths that leave every remainder of the 8-wide loop.
+    fn move_kernels_agree_bit_for_bit(kernels: Kernels) {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         for len in [1usize, 6, 7, 8, 9, 17, 240, 241] {
             let d = 1 + len % 7;
@@ -944,7 +907,7 @@ mod tests {
             let lo: Vec<f64> = (0..d).map(|j| -1.0 - j as f64).collect();
             let hi: Vec<f64> = (0..d).map(|j| 0.5 + j as f64).collect();
             let vmax: Vec<f64> = (0..d).map(|j| 0.2 * (hi[j] - lo[j])).collect();
-            let mut tiles = Tiles::new(n, &vmax, &lo, &hi);
+            let mut tiles = Tiles::new(n, &vmax, &lo, &hi, kernels);
             let gbest: Vec<f64> = (0..d).map(|j| lo[j] + 0.3 * (hi[j] - lo[j])).collect();
             tiles.set_gbest(&gbest);
             let mut x: Vec<f64> = (0..len).map(|_| 6.0 * rng.random::<f64>() - 3.0).collect();
@@ -1009,5 +972,24 @@ mod tests {
                 assert!(inside, "every position ends in the box, len {len}");
             }
         }
+    }
+
+    #[test]
+    fn portable_move_agrees_with_the_reference() {
+        move_kernels_agree_bit_for_bit(Kernels::portable());
+    }
+
+    #[test]
+    #[cfg_attr(not(swarmik_cpu_avx2), ignore = "this CPU has no AVX2 and FMA")]
+    fn avx2_move_agrees_bit_for_bit() {
+        let level = crate::simd::CpuLevel::Avx2;
+        move_kernels_agree_bit_for_bit(Kernels::exactly(level).expect("AVX2 (build.rs)"));
+    }
+
+    #[test]
+    #[cfg_attr(not(swarmik_cpu_avx512), ignore = "this CPU has no AVX-512")]
+    fn avx512_move_agrees_bit_for_bit() {
+        let level = crate::simd::CpuLevel::Avx512;
+        move_kernels_agree_bit_for_bit(Kernels::exactly(level).expect("AVX-512 (build.rs)"));
     }
 }

@@ -7,9 +7,9 @@
 //! order*: word `w` of all eight blocks, then word `w + 1` of all eight, so that eight
 //! consecutive coordinates of a move find their words side by side (fill word `8w + b` of a
 //! unit is word `w` of its block `b`). This is the order in which a vector kernel computes
-//! them: on a CPU with AVX-512 F and VL the blocks are computed here, sixteen (or, for an
-//! odd last unit, eight) at a time, one block per 32-bit lane, straight from the generator's key, stream and block counter, with no
-//! transposition; elsewhere the blocks come from `Rng::fill` and are reordered. Both give
+//! them: on a CPU with AVX-512 the blocks are computed by `simd/chacha8.rs`, sixteen (or,
+//! for an odd last unit, eight) at a time, one block per 32-bit lane, straight from the
+//! generator's key, stream and block counter, with no transposition; elsewhere the blocks come from `Rng::fill` and are reordered. Both give
 //! the same words: ChaCha8 is a fixed function of (key, stream, block counter), and the
 //! unit tests compare the two with the generator's own `next_u32`s, at every word position
 //! within a block and across the counter's 32-bit carry.
@@ -21,13 +21,14 @@
 //! generator itself is next used ([`RunRng::rng`]): consecutive bulk fills never touch it.
 //! `rand_chacha` stays the generator of record (seeding, seeking, every other draw).
 
+use crate::simd::Kernels;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 /// Words per ChaCha block.
-const BLOCK_WORDS: usize = 16;
+pub(crate) const BLOCK_WORDS: usize = 16;
 /// Blocks per unit of a fill.
-const UNIT_BLOCKS: usize = 8;
+pub(crate) const UNIT_BLOCKS: usize = 8;
 /// Words per unit of a fill.
 pub(crate) const UNIT_WORDS: usize = UNIT_BLOCKS * BLOCK_WORDS;
 
@@ -38,20 +39,28 @@ pub(crate) struct RunRng {
     /// the generator itself is at.
     pending: Option<u128>,
     /// The words of the last fill, in lane order, whole units.
-    buf: crate::aligned::Aligned<u32>,
+    buf: crate::simd::aligned::Aligned<u32>,
     /// One unit in stream order (the portable fill's scratch space).
     unit: Vec<u32>,
     /// The generator's key, as eight little-endian words.
     #[cfg(target_arch = "x86_64")]
     key: [u32; 8],
-    /// Whether the CPU has AVX-512 F and VL (else fills are `Rng::fill`, reordered).
-    #[cfg(target_arch = "x86_64")]
-    avx512: bool,
+    /// The kernels of the fills (chosen at construction): with AVX-512, `simd/chacha8.rs`;
+    /// else `Rng::fill`, reordered.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    kernels: Kernels,
 }
 
 impl RunRng {
-    /// The stream of `rng` from where it is, for bulk fills of up to `words` 32-bit words.
+    /// The stream of `rng` from where it is, for bulk fills of up to `words` 32-bit words,
+    /// with the process's kernels.
+    #[cfg(test)]
     pub(crate) fn new(rng: ChaCha8Rng, words: usize) -> Self {
+        Self::with_kernels(rng, words, Kernels::detect())
+    }
+
+    /// [`RunRng::new`] with the fills on `kernels`.
+    pub(crate) fn with_kernels(rng: ChaCha8Rng, words: usize, kernels: Kernels) -> Self {
         let len = words.div_ceil(UNIT_WORDS) * UNIT_WORDS;
         #[cfg(target_arch = "x86_64")]
         let key = {
@@ -68,12 +77,11 @@ impl RunRng {
         Self {
             rng,
             pending: None,
-            buf: crate::aligned::Aligned::new(len, 0),
+            buf: crate::simd::aligned::Aligned::new(len, 0),
             unit: vec![0; UNIT_WORDS],
             #[cfg(target_arch = "x86_64")]
             key,
-            #[cfg(target_arch = "x86_64")]
-            avx512: crate::cpu::has_avx512f() && crate::cpu::has_avx512vl(),
+            kernels,
         }
     }
 
@@ -102,14 +110,10 @@ impl RunRng {
         let first_block = pos.div_ceil(BLOCK_WORDS as u128);
         let end = (first_block + (units * UNIT_BLOCKS) as u128) * BLOCK_WORDS as u128;
         #[cfg(target_arch = "x86_64")]
-        if self.avx512 {
+        if let Some(avx512) = self.kernels.avx512() {
             let stream = self.rng.get_stream();
-            // SAFETY: the CPU has AVX-512 F and VL (checked in `new`); `buf` holds at least
-            // `units` units (asserted above).
-            #[allow(unsafe_code)]
-            unsafe {
-                avx512::units(&self.key, stream, first_block as u64, units, &mut self.buf)
-            };
+            let first = first_block as u64;
+            crate::simd::chacha8::units(avx512, &self.key, stream, first, units, &mut self.buf);
             self.pending = Some(end);
             return &self.buf[..n];
         }
@@ -124,134 +128,6 @@ impl RunRng {
             }
         }
         &self.buf[..n]
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-mod avx512 {
-    use super::{UNIT_BLOCKS, UNIT_WORDS};
-    use std::arch::x86_64::*;
-
-    /// "expand 32-byte k".
-    const SIGMA: [u32; 4] = [0x6170_7865, 0x3320_646e, 0x7962_2d32, 0x6b20_6574];
-
-    /// One pass of the ChaCha8 block function over `$lanes` blocks, one per 32-bit lane of
-    /// the register type of `$add`, `$xor`, `$rol`, `$set1`, `$load`: the blocks
-    /// `first + $base + l`. Evaluates to the sixteen state words after the feed-forward.
-    macro_rules! pass {
-        ($lanes:literal, $key:expr, $stream:expr, $first:expr, $base:expr,
-         $add:ident, $xor:ident, $rol:ident, $set1:ident, $load:ident) => {{
-            let mut input = [$set1(0); 16];
-            for (i, &s) in SIGMA.iter().enumerate() {
-                input[i] = $set1(s as i32);
-            }
-            for (i, &k) in $key.iter().enumerate() {
-                input[4 + i] = $set1(k as i32);
-            }
-            let (mut lo, mut hi) = ([0u32; $lanes], [0u32; $lanes]);
-            for l in 0..$lanes {
-                let ctr = $first.wrapping_add(($base + l) as u64);
-                lo[l] = ctr as u32;
-                hi[l] = (ctr >> 32) as u32;
-            }
-            // SAFETY: reads the bytes of two local arrays of one register each.
-            #[allow(unsafe_code)]
-            unsafe {
-                input[12] = $load(lo.as_ptr().cast());
-                input[13] = $load(hi.as_ptr().cast());
-            }
-            input[14] = $set1($stream as u32 as i32);
-            input[15] = $set1(($stream >> 32) as u32 as i32);
-            let mut x = input;
-            macro_rules! quarter {
-                ($a:literal, $b:literal, $c:literal, $d:literal) => {
-                    x[$a] = $add(x[$a], x[$b]);
-                    x[$d] = $rol::<16>($xor(x[$d], x[$a]));
-                    x[$c] = $add(x[$c], x[$d]);
-                    x[$b] = $rol::<12>($xor(x[$b], x[$c]));
-                    x[$a] = $add(x[$a], x[$b]);
-                    x[$d] = $rol::<8>($xor(x[$d], x[$a]));
-                    x[$c] = $add(x[$c], x[$d]);
-                    x[$b] = $rol::<7>($xor(x[$b], x[$c]));
-                };
-            }
-            for _ in 0..4 {
-                quarter!(0, 4, 8, 12);
-                quarter!(1, 5, 9, 13);
-                quarter!(2, 6, 10, 14);
-                quarter!(3, 7, 11, 15);
-                quarter!(0, 5, 10, 15);
-                quarter!(1, 6, 11, 12);
-                quarter!(2, 7, 8, 13);
-                quarter!(3, 4, 9, 14);
-            }
-            for (x, input) in x.iter_mut().zip(&input) {
-                *x = $add(*x, *input);
-            }
-            x
-        }};
-    }
-
-    /// `units` units of eight ChaCha8 blocks each, from block `first` on (the 64-bit
-    /// counter wrapping as `rand_chacha`'s does), written in lane order to `out`, which must
-    /// hold `128·units` words. Pairs of units are computed sixteen blocks per pass, one per
-    /// lane of a 512-bit register (the low and high eight lanes of state word `w` are words
-    /// `8w..8w + 8` of the first and second unit), an odd last unit eight blocks per pass in
-    /// a 256-bit register. Callers check that the CPU has AVX-512 F and VL.
-    #[target_feature(enable = "avx512f,avx512vl")]
-    pub(super) fn units(key: &[u32; 8], stream: u64, first: u64, units: usize, out: &mut [u32]) {
-        let pairs = units / 2;
-        for (p, out) in out.chunks_exact_mut(2 * UNIT_WORDS).take(pairs).enumerate() {
-            let x = pass!(
-                16,
-                key,
-                stream,
-                first,
-                16 * p,
-                _mm512_add_epi32,
-                _mm512_xor_si512,
-                _mm512_rol_epi32,
-                _mm512_set1_epi32,
-                _mm512_loadu_si512
-            );
-            let (first_unit, second_unit) = out.split_at_mut(UNIT_WORDS);
-            let rows = first_unit
-                .chunks_exact_mut(UNIT_BLOCKS)
-                .zip(second_unit.chunks_exact_mut(UNIT_BLOCKS));
-            for ((a, b), word) in rows.zip(x) {
-                // SAFETY: `a` and `b` are eight words long each.
-                #[allow(unsafe_code)]
-                unsafe {
-                    _mm256_storeu_si256(a.as_mut_ptr().cast(), _mm512_castsi512_si256(word));
-                    _mm256_storeu_si256(
-                        b.as_mut_ptr().cast(),
-                        _mm512_extracti64x4_epi64::<1>(word),
-                    );
-                }
-            }
-        }
-        if units % 2 == 1 {
-            let out = &mut out[2 * UNIT_WORDS * pairs..UNIT_WORDS * units];
-            let x = pass!(
-                8,
-                key,
-                stream,
-                first,
-                16 * pairs,
-                _mm256_add_epi32,
-                _mm256_xor_si256,
-                _mm256_rol_epi32,
-                _mm256_set1_epi32,
-                _mm256_loadu_si256
-            );
-            for (a, word) in out.chunks_exact_mut(UNIT_BLOCKS).zip(x) {
-                // SAFETY: `a` is eight words long.
-                #[allow(unsafe_code)]
-                unsafe {
-                    _mm256_storeu_si256(a.as_mut_ptr().cast(), word)
-                };
-            }
-        }
     }
 }
 
@@ -283,15 +159,14 @@ mod tests {
     /// identically, from word positions at every offset within a block, across the
     /// counter's 32-bit carry, and for fill lengths that end anywhere in a unit or pair of
     /// units.
-    #[test]
-    fn bulk_words_are_the_generators_words_in_lane_order() {
+    fn bulk_words_are_the_generators_words_in_lane_order(kernels: Kernels) {
         for seed in [0u64, 7, 2020, u64::MAX] {
             let base = ChaCha8Rng::seed_from_u64(seed);
             for start in [0u128, 1, 5, 15, 16, 17, 63, 64, 1001, (1u128 << 36) - 40] {
                 for len in [1usize, 2, 7, 8, 31, 128, 129, 255, 256, 257, 640, 960] {
                     let mut b = base.clone();
                     b.set_word_pos(start);
-                    let mut a = RunRng::new(b.clone(), 960);
+                    let mut a = RunRng::with_kernels(b.clone(), 960, kernels);
                     let wa = a.words(len).to_vec();
                     let wb = lane_order(&mut b, len);
                     assert_eq!(wa, wb, "seed {seed}, start {start}, len {len}");
@@ -306,10 +181,9 @@ mod tests {
 
     /// Each fill continues where the last one ended, whether or not the generator was used
     /// in between (as the initialisation, the moves and the mutation do).
-    #[test]
-    fn consecutive_fills_continue_the_stream() {
+    fn consecutive_fills_continue_the_stream(kernels: Kernels) {
         let mut b = ChaCha8Rng::seed_from_u64(11);
-        let mut a = RunRng::new(b.clone(), 480);
+        let mut a = RunRng::with_kernels(b.clone(), 480, kernels);
         for step in 0..60 {
             let len = [480, 17, 240, 1][step % 4];
             let wa = a.words(len).to_vec();
@@ -324,6 +198,22 @@ mod tests {
             }
         }
         assert_eq!(a.rng().get_word_pos(), b.get_word_pos());
+    }
+
+    /// The portable fills (`Rng::fill`, reordered).
+    #[test]
+    fn portable_fills_are_the_generators_words() {
+        bulk_words_are_the_generators_words_in_lane_order(Kernels::portable());
+        consecutive_fills_continue_the_stream(Kernels::portable());
+    }
+
+    /// The AVX-512 fills (`simd/chacha8.rs`).
+    #[test]
+    #[cfg_attr(not(swarmik_cpu_avx512), ignore = "this CPU has no AVX-512")]
+    fn avx512_fills_are_the_generators_words() {
+        let k = Kernels::exactly(crate::simd::CpuLevel::Avx512).expect("AVX-512 (build.rs)");
+        bulk_words_are_the_generators_words_in_lane_order(k);
+        consecutive_fills_continue_the_stream(k);
     }
 
     /// A fill's words are distinct draws: no two units of a long fill repeat, and the

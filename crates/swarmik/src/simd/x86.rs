@@ -1,7 +1,7 @@
 //! Thin wrappers over the x86-64 vector intrinsics of the run-time-chosen kernels, with the
 //! same names for both widths: [`x4`] (AVX2, four `f64` per `__m256d`) and [`x8`] (AVX-512 F
 //! and DQ, eight per `__m512d`). A kernel body written once in terms of these names (a
-//! `macro_rules!` body, see `kinematics/atan2.rs`, `kinematics/fk.rs`, `objective.rs`)
+//! `macro_rules!` body, see `atan2.rs`, `fk/kernel.rs`, `fitness.rs`)
 //! compiles for either width, and both perform the same IEEE-754 operations as the portable
 //! code (`fma`, `fnma` where it calls `f64::mul_add`, and nowhere else).
 //!

@@ -1,12 +1,13 @@
 //! The AVX-512 kernel of [`BatchFk`]: two chunks (eight joint vectors) at once, every lane
 //! array of both held in one 512-bit register. The body is `kernel.rs`'s. The frames it
 //! keeps are stored as two [`PoseLanes`] (joint vectors 0–3 and 4–7), which the chunk
-//! visitors read as two ordinary chunks. [`BatchFk`] calls [`chunk`] only after checking
-//! that the CPU has AVX-512 F and DQ.
+//! visitors read as two ordinary chunks. `simd/fk.rs` calls [`chunk`] only with the AVX-512
+//! token.
 
 use super::kernel::sin_cos_constants;
-use super::{BatchFk, From, LinkOp, PoseLanes, Step, LANES};
-use crate::simd::x8::*;
+use crate::kinematics::fk::{From, LinkOp, Step};
+use crate::kinematics::{BatchFk, PoseLanes, LANES};
+use crate::simd::x86::x8::*;
 
 /// Joint vectors per AVX-512 chunk.
 pub(super) const WIDE: usize = 2 * LANES;
@@ -22,7 +23,7 @@ pub(super) struct Joint {
 
 /// The scratch space of the AVX-512 kernel.
 #[derive(Debug, Clone)]
-pub(super) struct Wide {
+pub(crate) struct Wide {
     /// Per segment: its joint lanes (constants for the fixed parts).
     joints: Vec<Joint>,
     /// The sine/cosine constants of the kernel.
@@ -35,7 +36,7 @@ pub(super) struct Wide {
 
 impl Wide {
     /// Scratch space matching `fk`'s.
-    pub(super) fn new(fk: &BatchFk) -> Wide {
+    pub(crate) fn new(fk: &BatchFk) -> Wide {
         let joints = fk
             .joints
             .iter()

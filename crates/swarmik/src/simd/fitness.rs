@@ -1,12 +1,53 @@
-//! The chunk fitness with vector intrinsics: four lanes per register on AVX2 ([`avx2`]),
-//! and the eight joint vectors of an AVX-512 FK chunk at once on AVX-512 ([`avx512`]), the
-//! orientation error's `atan2` included (`kinematics::atan2`).
+//! The IK fitness of batch-FK chunks with vector intrinsics: four lanes per register on AVX2
+//! ([`chunk`]), and the eight joint vectors of an AVX-512 FK chunk at once on AVX-512
+//! ([`pair`]), the orientation error's `atan2` included (`atan2.rs`).
 //!
-//! Both are one body (`lane_fitness!`) over the operations of `crate::simd`, and perform the
+//! Both are one body (`lane_fitness!`) over the operations of `x86.rs`, and perform the
 //! IEEE-754 operations of the portable `PoseObjective::chunk_fitness_lanes` and
 //! `rotation_sin_cos` in the same order (the same fused multiply-adds), so they give the same bits;
 //! the unit test `batch_fitness_equals_frame_fitness` checks that. (The compiler leaves the
 //! portable lane loops mostly scalar, because `atan2`'s octant choice stays as branches.)
+
+#![allow(unsafe_code)]
+
+use crate::goal::EeTarget;
+
+/// What the fitness of a pose sums: `Σ_k e_p,k + λ·e_R,k` over the targets, the orientation
+/// term only where `orientation_on[k] ≠ 0`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FitnessTerms<'a> {
+    /// One target per end-effector.
+    pub(crate) targets: &'a [EeTarget],
+    /// 1.0 where the orientation term counts, 0.0 for position-only targets.
+    pub(crate) orientation_on: &'a [f64],
+    /// λ, in the robot's length unit per radian.
+    pub(crate) lambda: f64,
+}
+
+/// The fitness of each lane of one chunk on AVX2 (the padding lanes of a short chunk too).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub(crate) fn chunk(
+    _: super::Avx2,
+    terms: &FitnessTerms<'_>,
+    poses: &crate::kinematics::ChunkPoses<'_>,
+) -> crate::kinematics::Lanes {
+    // SAFETY: the token proves the CPU has AVX2 and FMA.
+    unsafe { avx2::chunk_fitness(terms, poses) }
+}
+
+/// The fitness of the eight lanes of `lo` (0–3) and `hi` (4–7) on AVX-512.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub(crate) fn pair(
+    _: super::Avx512,
+    terms: &FitnessTerms<'_>,
+    lo: &crate::kinematics::ChunkPoses<'_>,
+    hi: &crate::kinematics::ChunkPoses<'_>,
+) -> [f64; 2 * crate::kinematics::LANES] {
+    // SAFETY: the token proves the CPU has AVX-512 F and DQ.
+    unsafe { avx512::pair_fitness(terms, lo, hi) }
+}
 
 /// The fitness body for the vector type `V` of the `simd` module in scope and a pose source
 /// `Src` (`Src::p(i)`: position row `i`; `Src::r(c, i)`: row `i` of rotation column `c`),
@@ -44,10 +85,11 @@ macro_rules! lane_fitness {
         /// `Σ_ee e_p + λ·e_R` of each lane, end-effector `k`'s poses from `pose(k)`.
         #[inline]
         #[target_feature(enable = $feature)]
-        fn fitness<'a>(obj: &PoseObjective<'_>, pose: impl Fn(usize) -> Src<'a>) -> [f64; WIDTH] {
+        fn fitness<'a>(terms: &FitnessTerms<'_>, pose: impl Fn(usize) -> Src<'a>) -> [f64; WIDTH] {
             let mut f = splat(0.0);
-            let lambda = splat(obj.lambda);
-            for (k, (t, on)) in obj.goal.targets.iter().zip(&obj.orientation_on).enumerate() {
+            let lambda = splat(terms.lambda);
+            let targets = terms.targets.iter().zip(terms.orientation_on);
+            for (k, (t, on)) in targets.enumerate() {
                 let src = pose(k);
                 let t = &t.pose;
                 let dp: [V; 3] = std::array::from_fn(|i| sub(src.p(i), splat(t.p[i])));
@@ -66,11 +108,12 @@ macro_rules! lane_fitness {
 }
 
 /// Four lanes per register (AVX2): one batch-FK chunk.
-pub(super) mod avx2 {
-    use super::super::PoseObjective;
-    use crate::kinematics::atan2::avx2::atan2;
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::FitnessTerms;
     use crate::kinematics::{ChunkPoses, Frame, Lanes, PoseLanes};
-    use crate::simd::x4::*;
+    use crate::simd::atan2::avx2::atan2;
+    use crate::simd::x86::x4::*;
 
     /// One chunk's poses.
     struct Src<'a>(&'a PoseLanes);
@@ -93,20 +136,18 @@ pub(super) mod avx2 {
 
     /// `PoseObjective::chunk_fitness_lanes` on AVX2. Only callable where the CPU has AVX2.
     #[target_feature(enable = "avx2,fma")]
-    pub(in crate::objective) fn chunk_fitness(
-        obj: &PoseObjective<'_>,
-        poses: &ChunkPoses<'_>,
-    ) -> Lanes {
-        fitness(obj, |k| Src(poses.get(k)))
+    pub(super) fn chunk_fitness(terms: &FitnessTerms<'_>, poses: &ChunkPoses<'_>) -> Lanes {
+        fitness(terms, |k| Src(poses.get(k)))
     }
 }
 
 /// Eight lanes per register (AVX-512 F and DQ): the two chunks of one AVX-512 FK chunk.
-pub(super) mod avx512 {
-    use super::super::PoseObjective;
-    use crate::kinematics::atan2::avx512::atan2;
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    use super::FitnessTerms;
     use crate::kinematics::{ChunkPoses, Frame, PoseLanes};
-    use crate::simd::x8::*;
+    use crate::simd::atan2::avx512::atan2;
+    use crate::simd::x86::x8::*;
 
     /// Two chunks' poses: lanes 0–3 and 4–7.
     struct Src<'a>(&'a PoseLanes, &'a PoseLanes);
@@ -130,11 +171,11 @@ pub(super) mod avx512 {
     /// The chunk fitness of the eight lanes of `lo` (0–3) and `hi` (4–7). Only callable
     /// where the CPU has AVX-512 F and DQ.
     #[target_feature(enable = "avx512f,avx512dq")]
-    pub(in crate::objective) fn pair_fitness(
-        obj: &PoseObjective<'_>,
+    pub(super) fn pair_fitness(
+        terms: &FitnessTerms<'_>,
         lo: &ChunkPoses<'_>,
         hi: &ChunkPoses<'_>,
     ) -> [f64; WIDTH] {
-        fitness(obj, |k| Src(lo.get(k), hi.get(k)))
+        fitness(terms, |k| Src(lo.get(k), hi.get(k)))
     }
 }

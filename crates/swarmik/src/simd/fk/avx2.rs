@@ -1,12 +1,11 @@
 //! The AVX2 kernel of [`BatchFk`]: one chunk of [`LANES`] joint vectors, with every lane
-//! array held in one 256-bit register. The body is `kernel.rs`'s; [`BatchFk`] calls
-//! [`chunk`] only after checking that the CPU has AVX2.
-
-#![allow(unsafe_code)]
+//! array held in one 256-bit register. The body is `kernel.rs`'s; `simd/fk.rs` calls
+//! [`chunk`] only with the AVX2 token.
 
 use super::kernel::sin_cos_constants;
-use super::{transpose, BatchFk, Frame, From, JointLanes, LinkOp, PoseLanes, Step, LANES};
-use crate::simd::x4::*;
+use crate::kinematics::fk::{transpose, From, JointLanes, LinkOp, Step};
+use crate::kinematics::{BatchFk, Frame, PoseLanes, LANES};
+use crate::simd::x86::x4::*;
 use std::arch::x86_64::*;
 
 /// A segment's joint lanes.

@@ -1,5 +1,5 @@
 //! The body of [`BatchFk`]'s vector chunk kernels, written once over the operations of
-//! `crate::simd` (`x4`: AVX2, `avx2.rs`; `x8`: AVX-512, `avx512.rs`).
+//! `simd/x86.rs` (`x4`: AVX2, `avx2.rs`; `x8`: AVX-512, `avx512.rs`).
 //!
 //! The body performs exactly the IEEE-754 operations of the portable code in `fk.rs` and
 //! `sincos.rs`, in the same order (the same products, sums, fused multiply-adds and sign
@@ -8,7 +8,7 @@
 //! intrinsics keeps the three frame rows in registers, which the compiler does not manage
 //! reliably from the portable lane loops.
 //!
-//! [`BatchFk`]: super::BatchFk
+//! [`BatchFk`]: crate::kinematics::BatchFk
 
 /// The sine/cosine constants of `sincos`, each in all `N` lanes (the last two unused): read
 /// from memory as full register operands (the compiler would otherwise broadcast each from
@@ -39,7 +39,7 @@ pub(super) fn sin_cos_constants<const N: usize>() -> SinCosK<N> {
 /// The sine/cosine constants, on a cache-line boundary (each is one full-register load).
 #[derive(Debug, Clone)]
 #[repr(align(64))]
-pub(super) struct SinCosK<const N: usize>(pub(super) [[f64; N]; 16]);
+pub(crate) struct SinCosK<const N: usize>(pub(super) [[f64; N]; 16]);
 
 /// `fk::apply` on rows of vectors (a macro, so that it is always inlined: a
 /// `#[target_feature]` function cannot be `#[inline(always)]`, and a call would move the
