@@ -94,7 +94,11 @@ pub fn requested_level() -> Result<Option<CpuLevel>> {
             "SWARMIK_CPU is not UTF-8: {v:?}"
         ))),
         Ok(v) if v.is_empty() => Ok(None),
-        Ok(v) => v.parse().map(Some),
+        Ok(v) => v.parse().map(Some).map_err(|_| {
+            Error::InvalidConfig(format!(
+                "SWARMIK_CPU={v:?} is not a CPU level: expected portable, avx2 or avx512"
+            ))
+        }),
     }
 }
 

@@ -3,10 +3,10 @@
 //!
 //! The body performs exactly the IEEE-754 operations of the portable code in `fk.rs` and
 //! `sincos.rs`, in the same order (the same products, sums, fused multiply-adds and sign
-//! flips), so every kernel gives the same bits; the unit test
-//! `dispatched_and_portable_paths_agree_bit_for_bit` checks that. Writing it with explicit
-//! intrinsics keeps the three frame rows in registers, which the compiler does not manage
-//! reliably from the portable lane loops.
+//! flips), so every kernel gives the same bits; the unit tests `avx2_kernel_agrees_bit_for_bit`
+//! and `avx512_kernel_agrees_bit_for_bit` (`kinematics/fk.rs`) check that. Writing it with
+//! explicit intrinsics keeps the three frame rows in registers, which the compiler does not
+//! manage reliably from the portable lane loops.
 //!
 //! [`BatchFk`]: crate::kinematics::BatchFk
 
