@@ -111,7 +111,8 @@ macro_rules! lane_fitness {
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::FitnessTerms;
-    use crate::kinematics::{ChunkPoses, Frame, Lanes, PoseLanes};
+    use crate::kinematics::{ChunkPoses, Lanes, PoseLanes};
+    use crate::model::Frame;
     use crate::simd::atan2::avx2::atan2;
     use crate::simd::x86::x4::*;
 
@@ -145,7 +146,8 @@ mod avx2 {
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
     use super::FitnessTerms;
-    use crate::kinematics::{ChunkPoses, Frame, PoseLanes};
+    use crate::kinematics::{ChunkPoses, PoseLanes};
+    use crate::model::Frame;
     use crate::simd::atan2::avx512::atan2;
     use crate::simd::x86::x8::*;
 

@@ -24,7 +24,8 @@ use super::{Avx2, Avx512};
 #[cfg(target_arch = "x86_64")]
 use crate::kinematics::fk::{ChunkVisitor, Unpack};
 #[cfg(target_arch = "x86_64")]
-use crate::kinematics::{BatchFk, ChunkPoses, Frame, LANES};
+use crate::kinematics::{BatchFk, ChunkPoses, LANES};
+use crate::model::Frame;
 
 /// The sine/cosine constants of the AVX2 kernel.
 #[cfg(target_arch = "x86_64")]

@@ -4,7 +4,8 @@
 
 use super::kernel::sin_cos_constants;
 use crate::kinematics::fk::{transpose, From, JointLanes, LinkOp, Step};
-use crate::kinematics::{BatchFk, Frame, PoseLanes, LANES};
+use crate::kinematics::{BatchFk, PoseLanes, LANES};
+use crate::model::Frame;
 use crate::simd::x86::x4::*;
 use std::arch::x86_64::*;
 
