@@ -29,7 +29,12 @@ impl Robot {
     /// Compiled with hardware FMA where the CPU has it (the frames' fused multiply-adds in
     /// hardware: the same bits as the software `fma` of a CPU without it, faster).
     pub fn fk_into(&self, q: &[f64], ws: &mut FkWorkspace, out: &mut [Frame]) {
-        Kernels::detect().fused(|| self.fk_into_body(q, ws, out));
+        Kernels::detect().fused(FkCall {
+            robot: self,
+            q,
+            ws,
+            out,
+        });
     }
 
     #[inline(always)]
@@ -102,6 +107,22 @@ impl Robot {
                 }
             }
         }
+    }
+}
+
+/// One call of [`Robot::fk_into`]'s body, for `Kernels::fused`.
+struct FkCall<'a> {
+    robot: &'a Robot,
+    q: &'a [f64],
+    ws: &'a mut FkWorkspace,
+    out: &'a mut [Frame],
+}
+
+impl crate::simd::Body for FkCall<'_> {
+    type Out = ();
+    #[inline(always)]
+    fn run(self) {
+        self.robot.fk_into_body(self.q, self.ws, self.out);
     }
 }
 

@@ -677,7 +677,15 @@ impl Tiles {
         r: &[u32],
         wc: [f64; 3],
     ) {
-        crate::simd::swarm_move::widest(self.kernels, || self.move_loop::<REFLECT>(x, v, p, r, wc));
+        let call = MoveCall::<REFLECT> {
+            tiles: self,
+            x,
+            v,
+            p,
+            r,
+            wc,
+        };
+        crate::simd::swarm_move::widest(self.kernels, call);
     }
 
     /// The loop of [`Tiles::move_all`]: the groups of [`TILE_PARTICLES`] particles (the
@@ -727,6 +735,32 @@ impl Tiles {
                 x[k], v[k], p[k], gbest[k], vmax[k], slo[k], shi[k], r1[k], r2[k], wc,
             );
         }
+    }
+}
+
+/// One call of [`Tiles::move_loop`], for the compiled copies of `simd/swarm_move.rs`.
+struct MoveCall<'a, const REFLECT: bool> {
+    tiles: &'a Tiles,
+    x: &'a mut [f64],
+    v: &'a mut [f64],
+    p: &'a [f64],
+    r: &'a [u32],
+    wc: [f64; 3],
+}
+
+impl<const REFLECT: bool> crate::simd::Body for MoveCall<'_, REFLECT> {
+    type Out = ();
+    #[inline(always)]
+    fn run(self) {
+        let MoveCall {
+            tiles,
+            x,
+            v,
+            p,
+            r,
+            wc,
+        } = self;
+        tiles.move_loop::<REFLECT>(x, v, p, r, wc);
     }
 }
 

@@ -187,23 +187,37 @@ impl Kernels {
         (self.level >= CpuLevel::Avx512).then_some(Avx512(()))
     }
 
-    /// `f()`, compiled with hardware FMA where these kernels allow it, else as built: for
-    /// scalar code whose `f64::mul_add`s would otherwise be calls to the platform's `fma`
-    /// (the same bits: one rounding, in hardware or in software). `f` is inlined into the
-    /// compiled copy.
+    /// `body.run()`, compiled with hardware FMA where these kernels allow it, else as built:
+    /// for scalar code whose `f64::mul_add`s would otherwise be calls to the platform's `fma`
+    /// (the same bits: one rounding, in hardware or in software).
     #[inline(always)]
-    pub(crate) fn fused<R>(self, f: impl FnOnce() -> R) -> R {
+    pub(crate) fn fused<B: Body>(self, body: B) -> B::Out {
         #[cfg(target_arch = "x86_64")]
         if self.fma {
             #[target_feature(enable = "fma")]
-            fn fused<R>(f: impl FnOnce() -> R) -> R {
-                f()
+            fn fused<B: Body>(body: B) -> B::Out {
+                body.run()
             }
             // SAFETY: `fma` is set only where the CPU has FMA (`detect`, `exactly`).
-            return unsafe { fused(f) };
+            return unsafe { fused(body) };
         }
-        f()
+        body.run()
     }
+
+    /// Whether scalar code runs with hardware FMA.
+    #[inline]
+    pub(crate) fn fma(self) -> bool {
+        self.fma
+    }
+}
+
+/// A computation the dispatch compiles for a level: its `run` must be `#[inline(always)]`,
+/// so that it is compiled inside the level's copy (a closure is not reliably inlined there).
+pub(crate) trait Body {
+    /// The result.
+    type Out;
+    /// The computation.
+    fn run(self) -> Self::Out;
 }
 
 /// Proof that the CPU has AVX2 and FMA (made only by [`Kernels::avx2`]).
@@ -219,41 +233,51 @@ pub(crate) struct Avx512(());
 
 #[cfg(target_arch = "x86_64")]
 impl Avx2 {
-    /// `f()` compiled for AVX2 and FMA: portable code that the compiler vectorises four
-    /// lanes wide. `f` is inlined into the compiled copy.
+    /// `body.run()` compiled for AVX2 and FMA: portable code that the compiler vectorises
+    /// four lanes wide.
     #[inline(always)]
-    pub(crate) fn compiled<R>(self, f: impl FnOnce() -> R) -> R {
+    pub(crate) fn compiled<B: Body>(self, body: B) -> B::Out {
         #[target_feature(enable = "avx2,fma")]
-        fn compiled<R>(f: impl FnOnce() -> R) -> R {
-            f()
+        fn compiled<B: Body>(body: B) -> B::Out {
+            body.run()
         }
         // SAFETY: the token exists only where the CPU has AVX2 and FMA.
-        unsafe { compiled(f) }
+        unsafe { compiled(body) }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 impl Avx512 {
-    /// `f()` compiled for AVX-512 F, DQ and VL. `f` is inlined into the compiled copy.
+    /// `body.run()` compiled for AVX-512 F, DQ and VL.
     #[inline(always)]
-    pub(crate) fn compiled<R>(self, f: impl FnOnce() -> R) -> R {
+    pub(crate) fn compiled<B: Body>(self, body: B) -> B::Out {
         #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
-        fn compiled<R>(f: impl FnOnce() -> R) -> R {
-            f()
+        fn compiled<B: Body>(body: B) -> B::Out {
+            body.run()
         }
         // SAFETY: the token exists only where the CPU has AVX-512 F, DQ and VL.
-        unsafe { compiled(f) }
+        unsafe { compiled(body) }
     }
 }
 
-/// `$vis fn $name(args) -> ret` calling `$body(args)` compiled with hardware FMA where the
-/// process's kernels allow it ([`Kernels::fused`]), else as built.
+/// `$vis fn $name(args) -> ret` calling `$body(args)` (an `#[inline(always)]` function)
+/// compiled with hardware FMA where the process's kernels allow it, else as built.
 macro_rules! with_fma {
     ($(#[$meta:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),*) -> $ret:ty = $body:ident) => {
         $(#[$meta])*
         #[inline]
         $vis fn $name($($arg: $ty),*) -> $ret {
-            crate::simd::Kernels::detect().fused(|| $body($($arg),*))
+            #[cfg(target_arch = "x86_64")]
+            if crate::simd::Kernels::detect().fma() {
+                #[target_feature(enable = "fma")]
+                fn fused($($arg: $ty),*) -> $ret {
+                    $body($($arg),*)
+                }
+                // SAFETY: the process's kernels allow hardware FMA only where the CPU has it.
+                #[allow(unsafe_code)]
+                return unsafe { fused($($arg),*) };
+            }
+            $body($($arg),*)
         }
     };
 }
@@ -302,7 +326,16 @@ mod tests {
         let p = Kernels::portable();
         #[cfg(target_arch = "x86_64")]
         assert!(p.avx2().is_none() && p.avx512().is_none());
-        assert_eq!(p.fused(|| 2.0f64.mul_add(3.0, 1.0)), 7.0);
+        struct Fma(f64);
+        impl Body for Fma {
+            type Out = f64;
+            #[inline(always)]
+            fn run(self) -> f64 {
+                self.0.mul_add(3.0, 1.0)
+            }
+        }
+        assert_eq!(p.fused(Fma(2.0)), 7.0);
+        assert_eq!(k.fused(Fma(2.0)), 7.0);
     }
 
     /// Which vector levels this test run compares with the portable code (the kernel tests

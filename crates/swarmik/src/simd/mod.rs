@@ -37,7 +37,7 @@ pub(crate) mod swarm_move;
 #[cfg(target_arch = "x86_64")]
 mod x86;
 
-pub(crate) use dispatch::Kernels;
 pub use dispatch::{available_levels, level, requested_level, CpuLevel};
 #[cfg(target_arch = "x86_64")]
 pub(crate) use dispatch::{Avx2, Avx512};
+pub(crate) use dispatch::{Body, Kernels};

@@ -5,12 +5,12 @@
 //! own), so all copies give the bits of the portable one; the unit tests of `pso/swarm.rs`
 //! compare them.
 
-use super::Kernels;
+use super::{Body, Kernels};
 
-/// `body()` compiled for the widest level of `kernels` (AVX-512 F, DQ and VL; AVX2 and FMA;
-/// or as built), `body` inlined into the compiled copy.
+/// `body.run()` compiled for the widest level of `kernels` (AVX-512 F, DQ and VL; AVX2 and
+/// FMA; or as built).
 #[inline(always)]
-pub(crate) fn widest<R>(kernels: Kernels, body: impl FnOnce() -> R) -> R {
+pub(crate) fn widest<B: Body>(kernels: Kernels, body: B) -> B::Out {
     #[cfg(target_arch = "x86_64")]
     if let Some(avx512) = kernels.avx512() {
         return avx512.compiled(body);
@@ -20,5 +20,5 @@ pub(crate) fn widest<R>(kernels: Kernels, body: impl FnOnce() -> R) -> R {
         return avx2.compiled(body);
     }
     let _ = kernels;
-    body()
+    body.run()
 }
