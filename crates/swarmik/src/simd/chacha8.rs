@@ -12,6 +12,7 @@ use std::arch::x86_64::*;
 
 /// `units` units of eight ChaCha8 blocks each from block `first` on, in lane order, into
 /// `out` (at least `128·units` words; panics if shorter).
+#[inline(always)]
 pub(crate) fn units(
     _: Avx512,
     key: &[u32; 8],

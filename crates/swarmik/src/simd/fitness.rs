@@ -26,7 +26,7 @@ pub(crate) struct FitnessTerms<'a> {
 
 /// The fitness of each lane of one chunk on AVX2 (the padding lanes of a short chunk too).
 #[cfg(target_arch = "x86_64")]
-#[inline]
+#[inline(always)]
 pub(crate) fn chunk(
     _: super::Avx2,
     terms: &FitnessTerms<'_>,
@@ -38,7 +38,7 @@ pub(crate) fn chunk(
 
 /// The fitness of the eight lanes of `lo` (0–3) and `hi` (4–7) on AVX-512.
 #[cfg(target_arch = "x86_64")]
-#[inline]
+#[inline(always)]
 pub(crate) fn pair(
     _: super::Avx512,
     terms: &FitnessTerms<'_>,

@@ -35,6 +35,7 @@ pub(crate) fn constants() -> SinCosK<LANES> {
 
 /// [`BatchFk::eval`]'s chunks on the AVX2 kernel, unpacked by register shuffles.
 #[cfg(target_arch = "x86_64")]
+#[inline(always)]
 pub(crate) fn eval(_: Avx2, fk: &mut BatchFk, qs: &[f64], out: &mut [Frame]) {
     // SAFETY: the token proves the CPU has AVX2 and FMA.
     unsafe { eval_avx2(fk, qs, out) }
@@ -71,6 +72,7 @@ fn eval_avx2(fk: &mut BatchFk, qs: &[f64], out: &mut [Frame]) {
 
 /// `BatchFk::chunks` with the AVX2 kernel, the loop and the visitor compiled for AVX2.
 #[cfg(target_arch = "x86_64")]
+#[inline(always)]
 pub(crate) fn chunks<V: ChunkVisitor>(_: Avx2, fk: &mut BatchFk, qs: &[f64], visit: &mut V) {
     // SAFETY: the token proves the CPU has AVX2 and FMA.
     unsafe { chunks_avx2(fk, qs, visit) }
@@ -86,6 +88,7 @@ fn chunks_avx2<V: ChunkVisitor>(fk: &mut BatchFk, qs: &[f64], visit: &mut V) {
 /// chunks of [`LANES`] (`ChunkVisitor::visit_pair`); a remainder of at most [`LANES`] on
 /// the AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
+#[inline(always)]
 pub(crate) fn chunks_wide<V: ChunkVisitor>(_: Avx512, fk: &mut BatchFk, qs: &[f64], visit: &mut V) {
     // SAFETY: the token proves the CPU has AVX-512 F, DQ and VL, and AVX2 and FMA.
     unsafe { chunks_avx512(fk, qs, visit) }
