@@ -38,14 +38,13 @@
 //! * [`seed`] — the one seed derivation; [`stop`] — the one stop-reason enum;
 //! * [`bench_ik`] — the TRAC-IK benchmark protocol.
 //!
-//! The AVX2/AVX-512 kernels behind the batch FK, the swarm's fitness and move sit behind
-//! portable twins and are chosen at run time.
+//! * [`simd`] — the AVX2/AVX-512 kernels behind the batch FK, the swarm's fitness, move and
+//!   random words, each with a portable twin, and the CPU dispatch (`SWARMIK_CPU`).
 
-mod aligned;
 pub mod analytic;
 pub mod bench_ik;
 #[macro_use]
-mod cpu;
+pub mod simd;
 pub mod error;
 pub mod goal;
 pub mod ik;
@@ -54,8 +53,6 @@ pub mod lm;
 pub mod model;
 pub mod pso;
 pub mod seed;
-#[cfg(target_arch = "x86_64")]
-mod simd;
 pub mod stop;
 
 pub use error::{Error, Result};

@@ -27,7 +27,7 @@ pub mod polish;
 pub mod preset;
 pub mod schedule;
 pub mod swarm;
-mod words;
+pub(crate) mod words;
 
 pub use config::{BoundaryMode, SwarmConfig, ValidSwarmConfig};
 pub use mutation::{MutationConfig, StagnationDetector};
