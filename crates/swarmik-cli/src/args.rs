@@ -27,25 +27,22 @@ pub fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
 }
 
 /// Parses a joint vector: radians (or degrees with `degrees`) for revolute joints, robot
-/// length unit for prismatic ones; checks count, finiteness and (unless allowed) limits.
+/// length unit for prismatic ones; checks count, finiteness and limits. `allow_outside` is
+/// `Some(flag)` on commands with `--allow-outside-limits` (its value), `None` on the others.
 pub fn parse_joints(
     robot: &Robot,
     text: &str,
     degrees: bool,
-    allow_outside: bool,
+    allow_outside: Option<bool>,
 ) -> Result<Vec<f64>> {
     let mut q = parse_list(text, "--joints")?;
     if q.len() != robot.dof() {
+        let names: Vec<&str> = robot.joints().iter().map(|j| j.name.as_str()).collect();
         bail!(
             "robot `{}` has {} joints ({}), but {} values were given",
             robot.name(),
             robot.dof(),
-            robot
-                .joints()
-                .iter()
-                .map(|j| j.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
+            crate::output::short_list(&names),
             q.len()
         );
     }
@@ -56,13 +53,15 @@ pub fn parse_joints(
             }
         }
     }
-    robot.check_joints(&q, allow_outside).map_err(|e| {
-        if matches!(e, swarmik::Error::OutsideLimits { .. }) {
-            anyhow::anyhow!("{e} (pass --allow-outside-limits to evaluate it anyway)")
-        } else {
-            e.into()
-        }
-    })?;
+    robot
+        .check_joints(&q, allow_outside.unwrap_or(false))
+        .map_err(|e| {
+            if matches!(e, swarmik::Error::OutsideLimits { .. }) && allow_outside.is_some() {
+                anyhow::anyhow!("{e} (pass --allow-outside-limits to evaluate it anyway)")
+            } else {
+                e.into()
+            }
+        })?;
     Ok(q)
 }
 

@@ -45,7 +45,7 @@ pub struct BenchArgs {
     /// Override a solver constant, e.g. `--set refine.max_iterations=50` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// Write the targets as JSON lines (metres) for bench/peers and exit.
+    /// Write the targets as JSON lines (metres) for bench/peers and exit (`-`: standard output).
     #[arg(long)]
     write_targets: Option<PathBuf>,
 }
@@ -56,7 +56,19 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
         bail!("unknown benchmark `{}` (known: ik)", a.what);
     }
     if !(a.cap_ms.is_finite() && a.cap_ms > 0.0) {
-        bail!("--cap-ms must be positive");
+        bail!("--cap-ms must be positive and finite, got {}", a.cap_ms);
+    }
+    if a.samples == 0 {
+        bail!("--samples must be at least 1");
+    }
+    // A cap beyond what a Duration holds is no cap, in effect.
+    let time_cap = swarmik::pso::config::duration_from_ms(a.cap_ms).unwrap_or(Duration::MAX);
+    let tols = parse_list(&a.tolerances, "--tolerances")?;
+    if let Some(t) = tols.iter().find(|t| **t <= 0.0) {
+        bail!("--tolerances must be positive, got {t}");
+    }
+    if a.write_targets.is_none() && a.urdf.is_none() && (a.base.is_some() || a.tip.is_some()) {
+        bail!("--base and --tip apply only with --urdf");
     }
     let mut robots = Vec::new();
     let names = a
@@ -74,50 +86,66 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
         })?);
     }
     if let Some(path) = &a.write_targets {
+        if path.as_os_str() == "-" {
+            for r in &robots {
+                let mut buf = Vec::new();
+                write_cases_jsonl(r, &make_cases(r, a.samples, a.seed), &mut buf)?;
+                std::io::Write::write_all(&mut std::io::stdout().lock(), &buf)
+                    .map_err(|e| anyhow::Error::new(crate::output::OutputError(e)))?;
+            }
+            return Ok(ExitCode::SUCCESS);
+        }
         let mut f = std::fs::File::create(path)
             .with_context(|| format!("cannot write {}", path.display()))?;
         for r in &robots {
-            write_cases_jsonl(r, &make_cases(r, a.samples, a.seed), &mut f)?;
+            write_cases_jsonl(r, &make_cases(r, a.samples, a.seed), &mut f)
+                .with_context(|| format!("cannot write {}", path.display()))?;
         }
-        println!(
+        std::io::Write::flush(&mut f)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        crate::outln!(
             "wrote {} targets per robot to {}",
             a.samples,
             path.display()
-        );
+        )?;
         return Ok(ExitCode::SUCCESS);
     }
-    let tols = parse_list(&a.tolerances, "--tolerances")?;
-    println!("{}", BenchIkReport::table_header());
+    // Every option is checked, and every solver built, before the first line is printed.
+    let mut runs = Vec::with_capacity(tols.len());
+    for &tol in &tols {
+        let cfg = BenchIkConfig {
+            samples: a.samples,
+            seed: a.seed,
+            position_tolerance: tol,
+            orientation_tolerance: tol,
+            time_cap,
+        };
+        cfg.check()?;
+        let mut overrides = toml::Table::new();
+        swarmik::solve::set_path(
+            &mut overrides,
+            "algorithm",
+            toml::Value::String(a.algorithm.clone()),
+        )?;
+        for kv in &a.set {
+            let (k, v) = crate::cmd_solve::split_setting(kv)?;
+            swarmik::solve::set_path(&mut overrides, k, v)?;
+        }
+        let mut sc = SolverConfig::from_overrides(overrides)?;
+        sc.tolerances.position_m = tol;
+        sc.tolerances.orientation_rad = tol;
+        sc.timeout_ms = Some(a.cap_ms);
+        runs.push((cfg, Solver::new(sc)?));
+    }
+    crate::outln!("{}", BenchIkReport::table_header())?;
     for r in &robots {
         let cases = make_cases(r, a.samples, a.seed);
-        for &tol in &tols {
-            let cfg = BenchIkConfig {
-                samples: a.samples,
-                seed: a.seed,
-                position_tolerance: tol,
-                orientation_tolerance: tol,
-                time_cap: Duration::from_secs_f64(a.cap_ms * 1e-3),
-            };
-            let mut overrides = toml::Table::new();
-            swarmik::solve::set_path(
-                &mut overrides,
-                "algorithm",
-                toml::Value::String(a.algorithm.clone()),
-            )?;
-            for kv in &a.set {
-                let (k, v) = crate::cmd_solve::split_setting(kv)?;
-                swarmik::solve::set_path(&mut overrides, k, v)?;
-            }
-            let mut sc = SolverConfig::from_overrides(overrides)?;
-            sc.tolerances.position_m = tol;
-            sc.tolerances.orientation_rad = tol;
-            sc.timeout_ms = Some(a.cap_ms);
-            let solver = Solver::new(sc)?;
+        for (cfg, solver) in &runs {
             let mut i = 0u64;
             let rep = run_cases(
                 r,
                 &cases,
-                &cfg,
+                cfg,
                 &format!("swarmik {}", a.algorithm),
                 |robot, targets, _q0, _cap| {
                     i += 1;
@@ -128,7 +156,7 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
                     }
                 },
             )?;
-            println!("{}", rep.table_row());
+            crate::outln!("{}", rep.table_row())?;
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -19,9 +19,10 @@ pub struct ExperimentArgs {
     name: String,
     /// For `merge`: the folders to combine (the result goes to --out).
     dirs: Vec<PathBuf>,
-    /// Output folder (records, tables, plots).
-    #[arg(long, default_value = "results/paper")]
-    out: PathBuf,
+    /// Output folder (records, tables, plots); default `results/NAME` for a run, required for
+    /// `merge` and `report`.
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Independent runs per cell (paper: 30).
     #[arg(long)]
     runs: Option<usize>,
@@ -76,11 +77,73 @@ impl Progress for Bar {
     }
     fn advance(&self, done: usize, _total: usize, label: &str) {
         self.0.set_position(done as u64);
-        self.0.set_message(label.to_string());
+        self.0.set_message(short_label(label));
     }
     fn finish(&self) {
         self.0.finish_and_clear();
     }
+}
+
+/// The progress line's widest label (characters), so the line stays within 80 columns.
+const LABEL_WIDTH: usize = 20;
+
+/// `label`, cut to [`LABEL_WIDTH`] characters with `…`.
+fn short_label(label: &str) -> String {
+    if label.chars().count() <= LABEL_WIDTH {
+        label.to_string()
+    } else {
+        let head: String = label.chars().take(LABEL_WIDTH - 1).collect();
+        format!("{head}…")
+    }
+}
+
+/// The flags that only a run uses, with whether each was given.
+fn run_flags(a: &ExperimentArgs) -> [(&'static str, bool); 12] {
+    [
+        ("--runs", a.runs.is_some()),
+        ("--iterations", a.iterations.is_some()),
+        ("--swarm", a.swarm.is_some()),
+        ("--robots", a.robots.is_some()),
+        ("--seed", a.seed.is_some()),
+        ("--random-targets", a.random_targets),
+        ("--paper-limits", a.paper_limits),
+        ("--w", a.w.is_some()),
+        ("--c", a.c.is_some()),
+        ("--no-curves", a.no_curves),
+        ("--shard", a.shard.is_some()),
+        ("--threads", a.threads.is_some()),
+    ]
+}
+
+/// Refuses the flags `a.name` does not use (they would be silently ignored).
+fn check_flags(a: &ExperimentArgs, kinds: &[ExperimentKind]) -> Result<()> {
+    let unused: Vec<&str> = match a.name.as_str() {
+        "merge" | "report" => run_flags(a)
+            .iter()
+            .filter(|(_, given)| *given)
+            .map(|(f, _)| *f)
+            .collect(),
+        _ => {
+            let mut v = Vec::new();
+            if a.w.is_some() && !kinds.contains(&ExperimentKind::SweepC) {
+                v.push("--w");
+            }
+            if a.c.is_some() && !kinds.contains(&ExperimentKind::SweepW) {
+                v.push("--c");
+            }
+            if a.random_targets && kinds.iter().all(|k| *k == ExperimentKind::Identify) {
+                v.push("--random-targets");
+            }
+            v
+        }
+    };
+    if !unused.is_empty() {
+        bail!("experiment `{}` does not use {}", a.name, unused.join(", "));
+    }
+    if a.name == "report" && !a.dirs.is_empty() {
+        bail!("experiment report takes no folders (give the folder with --out)");
+    }
+    Ok(())
 }
 
 fn report_options(a: &ExperimentArgs) -> ReportOptions {
@@ -93,37 +156,53 @@ fn report_options(a: &ExperimentArgs) -> ReportOptions {
     }
 }
 
-fn print_report(p: &swarmik_experiments::ReportPaths) {
+fn print_report(p: &swarmik_experiments::ReportPaths) -> Result<()> {
     for w in &p.warnings {
-        eprintln!("warning: {w}");
+        crate::output::warn(format_args!("warning: {w}"));
     }
-    println!("tables: {}", p.markdown.display());
-    println!("csv: {} files, plots: {} files", p.csv.len(), p.plots.len());
+    crate::outln!("tables: {}", p.markdown.display())?;
+    crate::outln!("csv: {} files, plots: {} files", p.csv.len(), p.plots.len())
 }
 
 /// Runs, merges or reports an experiment.
 pub fn run(a: ExperimentArgs) -> Result<ExitCode> {
+    let kinds = match a.name.as_str() {
+        "merge" | "report" => Vec::new(),
+        name => ExperimentKind::parse(name)?,
+    };
+    check_flags(&a, &kinds)?;
+    if a.threads == Some(0) {
+        bail!("--threads must be at least 1 (leave it out for all cores)");
+    }
+    let out = match (&a.out, a.name.as_str()) {
+        (Some(o), _) => o.clone(),
+        (None, "merge") => {
+            bail!("experiment merge needs --out: swarmik experiment merge DIR... --out OUT")
+        }
+        (None, "report") => bail!("experiment report needs the folder: --out DIR"),
+        (None, name) => PathBuf::from("results").join(name),
+    };
     match a.name.as_str() {
         "merge" => {
             if a.dirs.is_empty() {
                 bail!("experiment merge needs the folders to combine: swarmik experiment merge DIR... --out OUT");
             }
-            let s = swarmik_experiments::merge(&a.dirs, &a.out)?;
+            let s = swarmik_experiments::merge(&a.dirs, &out)?;
             for w in &s.warnings {
-                eprintln!("warning: {w}");
+                crate::output::warn(format_args!("warning: {w}"));
             }
-            println!(
+            crate::outln!(
                 "merged {} runs into {} ({} duplicates, {} missing)",
                 s.records,
-                a.out.display(),
+                out.display(),
                 s.duplicates,
                 s.missing
-            );
-            print_report(&swarmik_experiments::report(&a.out, &report_options(&a))?);
+            )?;
+            print_report(&swarmik_experiments::report(&out, &report_options(&a))?)?;
             return Ok(ExitCode::SUCCESS);
         }
         "report" => {
-            print_report(&swarmik_experiments::report(&a.out, &report_options(&a))?);
+            print_report(&swarmik_experiments::report(&out, &report_options(&a))?)?;
             return Ok(ExitCode::SUCCESS);
         }
         _ => {}
@@ -135,7 +214,7 @@ pub fn run(a: ExperimentArgs) -> Result<ExitCode> {
         );
     }
     let mut cfg = ExperimentConfig {
-        experiments: ExperimentKind::parse(&a.name)?,
+        experiments: kinds,
         ..ExperimentConfig::default()
     };
     if let Some(r) = a.runs {
@@ -179,13 +258,17 @@ pub fn run(a: ExperimentArgs) -> Result<ExitCode> {
     cfg.record_curves = !a.no_curves;
     // Robots must load (a clear error names the unknown one) before anything is written.
     let executor = SwarmExecutor::new(&cfg.robots, cfg.paper_limits)?;
+    for name in &cfg.robots {
+        let robot = swarmik::robots::load(name)?;
+        swarmik::pso::config::check_swarm_size(cfg.swarm, robot.dof())?;
+    }
     let known: Vec<&str> = cfg.robots.iter().map(String::as_str).collect();
     cfg.check(&known)?;
     let shard = a.shard.as_deref().map(Shard::parse).transpose()?;
     let bar = ProgressBar::new(0);
     bar.set_style(
         ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:30}] {pos}/{len} runs, ETA {eta} — {msg}",
+            "{elapsed_precise} [{bar:16}] {pos}/{len} runs, ETA {eta} {msg}",
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
@@ -194,17 +277,20 @@ pub fn run(a: ExperimentArgs) -> Result<ExitCode> {
         threads: a.threads,
         max_new_runs: None,
     };
-    let summary = swarmik_experiments::run_experiment(&cfg, &a.out, &executor, &Bar(bar), opts)
-        .with_context(|| format!("experiment `{}` in {}", a.name, a.out.display()))?;
+    let summary = swarmik_experiments::run_experiment(&cfg, &out, &executor, &Bar(bar), opts)
+        .with_context(|| format!("experiment `{}` in {}", a.name, out.display()))?;
     for w in &summary.warnings {
-        eprintln!("warning: {w}");
+        crate::output::warn(format_args!("warning: {w}"));
     }
-    println!(
+    crate::outln!(
         "{} runs: {} already recorded, {} run now, {} remaining",
-        summary.total, summary.already_done, summary.executed, summary.remaining
-    );
+        summary.total,
+        summary.already_done,
+        summary.executed,
+        summary.remaining
+    )?;
     if shard.is_none() || summary.remaining == 0 {
-        print_report(&swarmik_experiments::report(&a.out, &report_options(&a))?);
+        print_report(&swarmik_experiments::report(&out, &report_options(&a))?)?;
     }
     Ok(ExitCode::SUCCESS)
 }

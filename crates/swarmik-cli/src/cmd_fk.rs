@@ -29,7 +29,7 @@ pub struct FkArgs {
 /// Prints every end-effector pose.
 pub fn run(a: FkArgs) -> Result<ExitCode> {
     let robot = load_robot_with(&a.robot)?;
-    let q = parse_joints(&robot, &a.joints, a.degrees, a.allow_outside_limits)?;
+    let q = parse_joints(&robot, &a.joints, a.degrees, Some(a.allow_outside_limits))?;
     let poses = robot.fk(&q)?;
     if a.json {
         let ees: Vec<_> = robot
@@ -39,16 +39,19 @@ pub fn run(a: FkArgs) -> Result<ExitCode> {
             .map(|(e, p)| json!({"name": e.name, "matrix": p.to_rows()}))
             .collect();
         let v = json!({"robot": robot.name(), "unit": robot.unit().symbol(), "end_effectors": ees});
-        println!("{}", serde_json::to_string(&v)?);
+        crate::outln!("{}", serde_json::to_string(&v)?)?;
     } else {
-        println!("robot {} (lengths in {})", robot.name(), robot.unit());
+        crate::outln!("robot {} (lengths in {})", robot.name(), robot.unit())?;
         for (e, p) in robot.end_effectors().iter().zip(&poses) {
-            println!("end-effector {}:", e.name);
+            crate::outln!("end-effector {}:", e.name)?;
             for row in p.to_rows() {
-                println!(
+                crate::outln!(
                     "  [{:>14.6} {:>14.6} {:>14.6} {:>14.6}]",
-                    row[0], row[1], row[2], row[3]
-                );
+                    row[0],
+                    row[1],
+                    row[2],
+                    row[3]
+                )?;
             }
         }
     }

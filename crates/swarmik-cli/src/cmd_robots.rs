@@ -36,18 +36,18 @@ pub fn run(a: RobotsArgs) -> Result<ExitCode> {
                 })
             })
             .collect();
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        crate::outln!("{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(ExitCode::SUCCESS);
     }
     for r in &all {
         let ees: Vec<&str> = r.end_effectors().iter().map(|e| e.name.as_str()).collect();
-        println!(
+        crate::outln!(
             "{}  ({} DOF, unit {}, end-effectors: {})",
             r.name(),
             r.dof(),
             r.unit(),
             ees.join(", ")
-        );
+        )?;
         for j in r.joints() {
             let (lo, hi, u) = match j.kind {
                 swarmik::kinematics::JointKind::Revolute => {
@@ -55,11 +55,11 @@ pub fn run(a: RobotsArgs) -> Result<ExitCode> {
                 }
                 swarmik::kinematics::JointKind::Prismatic => (j.lower, j.upper, r.unit().symbol()),
             };
-            println!(
+            crate::outln!(
                 "    {:<8} {:<9} [{lo:>8.2}, {hi:>8.2}] {u}",
                 j.name,
                 j.kind.as_str()
-            );
+            )?;
         }
     }
     Ok(ExitCode::SUCCESS)

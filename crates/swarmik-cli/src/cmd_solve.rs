@@ -7,7 +7,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde_json::{json, Value};
-use std::io::{BufRead, Write};
+use std::io::{BufRead, Read};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use swarmik::goal::Goal;
@@ -21,13 +21,14 @@ pub struct SolveArgs {
     /// Target = FK of these joints (flat order; radians, or degrees with --degrees).
     #[arg(long, allow_hyphen_values = true, group = "target_src")]
     target_joints: Option<String>,
-    /// A JSON target file: {"poses": [4×4, ...]} or {"joints": [...]}.
+    /// A JSON target file: {"poses": [4×4, ...]} or {"joints": [...]}; `-` reads standard input.
     #[arg(long, group = "target_src")]
     target: Option<PathBuf>,
-    /// A JSON-lines file of targets; one JSON result line per target, in input order.
+    /// A JSON-lines file of targets (`-`: standard input), read and solved in batches; one JSON
+    /// result line per target, in input order.
     #[arg(long, group = "target_src")]
     targets: Option<PathBuf>,
-    /// --target-joints are in degrees (revolute joints).
+    /// --target-joints and --near are in degrees (revolute joints).
     #[arg(long)]
     degrees: bool,
     #[command(flatten)]
@@ -46,10 +47,10 @@ pub struct SolverArgs {
     pub algorithm: Option<String>,
     /// Swarm size.
     #[arg(long)]
-    pub swarm: Option<usize>,
+    pub swarm: Option<u64>,
     /// Maximum swarm iterations T.
     #[arg(long)]
-    pub iterations: Option<usize>,
+    pub iterations: Option<u64>,
     /// Random seed (results are bit-identical for the same seed).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -68,17 +69,19 @@ pub struct SolverArgs {
     /// Wall-time budget per solve, in milliseconds.
     #[arg(long)]
     pub timeout_ms: Option<f64>,
-    /// Return up to K distinct solutions (a number, or `all`).
+    /// Return up to K distinct solutions (a number of at least 1, or `all`).
     #[arg(long)]
     pub solutions: Option<String>,
-    /// Prefer the solution closest to these joints (flat order, radians / robot unit).
+    /// Prefer the solution closest to these joints (flat order, radians, or degrees with
+    /// --degrees, / robot unit).
     #[arg(long, allow_hyphen_values = true)]
     pub near: Option<String>,
 }
 
 impl SolverArgs {
-    /// Builds the solver configuration: defaults, then the config file, then `--set`, then flags.
-    pub fn config(&self, robot: &swarmik::Robot) -> Result<SolverConfig> {
+    /// Builds the solver configuration: defaults, then the config file, then `--set`, then flags
+    /// (`degrees`: `--near` is in degrees for revolute joints).
+    pub fn config(&self, robot: &swarmik::Robot, degrees: bool) -> Result<SolverConfig> {
         let mut overrides = toml::Table::new();
         if let Some(path) = &self.config {
             let text = std::fs::read_to_string(path)
@@ -95,11 +98,13 @@ impl SolverArgs {
             ("algorithm", self.algorithm.clone().map(toml::Value::String)),
             (
                 "swarm.swarm_size",
-                self.swarm.map(|n| toml::Value::Integer(n as i64)),
+                self.swarm.map(|n| integer("--swarm", n)).transpose()?,
             ),
             (
                 "swarm.iterations",
-                self.iterations.map(|n| toml::Value::Integer(n as i64)),
+                self.iterations
+                    .map(|n| integer("--iterations", n))
+                    .transpose()?,
             ),
             (
                 "tolerances.position_m",
@@ -118,21 +123,23 @@ impl SolverArgs {
         }
         let flag = |t: &mut toml::Table, k: &str, v: toml::Value| swarmik::solve::set_path(t, k, v);
         if let Some(s) = &self.solutions {
-            let k: i64 = if s == "all" {
-                0
+            let v = if s == "all" {
+                toml::Value::String("all".into())
             } else {
-                let k: i64 = s
+                let k: i128 = s
                     .parse()
                     .with_context(|| format!("--solutions `{s}`: expected a number or `all`"))?;
                 if k < 1 {
                     bail!("--solutions must be at least 1 (or `all`), got {k}");
                 }
-                k
+                let k = i64::try_from(k)
+                    .map_err(|_| anyhow::anyhow!("--solutions {k} is too large"))?;
+                toml::Value::Integer(k)
             };
-            flag(&mut overrides, "solutions", toml::Value::Integer(k))?;
+            flag(&mut overrides, "solutions", v)?;
         }
         if let Some(n) = &self.near {
-            let q = parse_joints(robot, n, false, false).context("--near")?;
+            let q = parse_joints(robot, n, degrees, None).context("--near")?;
             flag(
                 &mut overrides,
                 "near",
@@ -141,6 +148,13 @@ impl SolverArgs {
         }
         Ok(SolverConfig::from_overrides(overrides)?)
     }
+}
+
+/// A count flag as a TOML integer, refusing what TOML cannot hold (above 2⁶³ − 1).
+fn integer(flag: &str, n: u64) -> Result<toml::Value> {
+    i64::try_from(n)
+        .map(toml::Value::Integer)
+        .map_err(|_| anyhow::anyhow!("{flag} {n} is too large"))
 }
 
 /// Splits `KEY=VALUE`; the value is read as a TOML value (number, boolean, array, ...) or,
@@ -166,23 +180,43 @@ pub fn report_json(robot: &swarmik::Robot, r: &SolveReport) -> Value {
     v
 }
 
+/// Opens `path` for reading; `-` is standard input.
+pub fn open_input(path: &std::path::Path) -> Result<Box<dyn BufRead>> {
+    if path.as_os_str() == "-" {
+        return Ok(Box::new(std::io::stdin().lock()));
+    }
+    let f = std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(Box::new(std::io::BufReader::new(f)))
+}
+
+/// The name of an input in messages (`standard input` for `-`).
+pub fn input_name(path: &std::path::Path) -> String {
+    if path.as_os_str() == "-" {
+        "standard input".into()
+    } else {
+        path.display().to_string()
+    }
+}
+
 /// Solves one target or a file of targets.
 pub fn run(a: SolveArgs) -> Result<ExitCode> {
     let robot = load_robot_with(&a.robot)?;
-    let cfg = a.solver.config(&robot)?;
+    let cfg = a.solver.config(&robot, a.degrees)?;
     let solver = Solver::new(cfg)?;
     if let Some(path) = &a.targets {
         return solve_many(&robot, &solver, path, a.solver.seed);
     }
     let goal: Goal = if let Some(j) = &a.target_joints {
-        let q = parse_joints(&robot, j, a.degrees, false).context("--target-joints")?;
+        let q = parse_joints(&robot, j, a.degrees, None).context("--target-joints")?;
         Goal::from_fk(&robot, &q)?
     } else if let Some(p) = &a.target {
-        let text =
-            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+        let mut text = String::new();
+        open_input(p)?
+            .read_to_string(&mut text)
+            .with_context(|| format!("cannot read {}", input_name(p)))?;
         let v: Value = serde_json::from_str(&text)
-            .with_context(|| format!("{} is not valid JSON", p.display()))?;
-        goal_from_json(&robot, &v).with_context(|| format!("target in {}", p.display()))?
+            .with_context(|| format!("{} is not valid JSON", input_name(p)))?;
+        goal_from_json(&robot, &v).with_context(|| format!("target in {}", input_name(p)))?
     } else {
         match robot.ideal_joints() {
             Some(q) => Goal::from_fk(&robot, q)?,
@@ -193,29 +227,31 @@ pub fn run(a: SolveArgs) -> Result<ExitCode> {
     };
     let r = solver.solve(&robot, &goal, a.solver.seed)?;
     if a.json {
-        println!("{}", serde_json::to_string(&report_json(&robot, &r))?);
+        crate::outln!("{}", serde_json::to_string(&report_json(&robot, &r))?)?;
     } else {
-        print_human(&robot, &r);
+        print_human(&robot, &r)?;
     }
-    Ok(if r.success {
-        ExitCode::SUCCESS
+    Ok(crate::output::exit(if r.success {
+        crate::output::EXIT_OK
     } else {
-        ExitCode::from(2)
-    })
+        crate::output::EXIT_NOT_SOLVED
+    }))
 }
 
-fn print_human(robot: &swarmik::Robot, r: &SolveReport) {
-    println!(
-        "robot {} ({} DOF, lengths in {}), algorithm {}",
-        robot.name(),
-        robot.dof(),
-        robot.unit(),
-        r.algorithm
-    );
-    println!("success: {}   stop: {}", r.success, r.stop);
-    let js: Vec<String> = r
-        .joints
-        .iter()
+/// A duration in µs, ms or s, whichever reads best.
+pub fn format_time_us(us: f64) -> String {
+    if us < 1e3 {
+        format!("{us:.1} µs")
+    } else if us < 1e6 {
+        format!("{:.2} ms", us * 1e-3)
+    } else {
+        format!("{:.2} s", us * 1e-6)
+    }
+}
+
+/// A joint vector with units: degrees for revolute joints, the robot's unit for prismatic ones.
+fn joints_text(robot: &swarmik::Robot, q: &[f64]) -> String {
+    q.iter()
         .zip(robot.joints())
         .map(|(v, j)| match j.kind {
             swarmik::kinematics::JointKind::Revolute => {
@@ -225,96 +261,134 @@ fn print_human(robot: &swarmik::Robot, r: &SolveReport) {
                 format!("{}={:.6}{}", j.name, v, robot.unit())
             }
         })
-        .collect();
-    println!("joints: {}", js.join(" "));
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn print_human(robot: &swarmik::Robot, r: &SolveReport) -> Result<()> {
+    crate::outln!(
+        "robot {} ({} DOF, lengths in {}), algorithm {}",
+        robot.name(),
+        robot.dof(),
+        robot.unit(),
+        r.algorithm
+    )?;
+    crate::outln!("success: {}   stop: {}", r.success, r.stop)?;
+    crate::outln!("joints: {}", joints_text(robot, &r.joints))?;
     for (k, e) in robot.end_effectors().iter().enumerate() {
-        println!(
+        crate::outln!(
             "  {}: position error {:.3e} {}, orientation error {:.3e} rad",
             e.name,
             r.position_error[k],
             robot.unit(),
             r.orientation_error[k]
-        );
+        )?;
     }
-    println!(
-        "iterations {} (last improvement {}), evaluations {}, time {:.1} µs",
-        r.iterations, r.last_improvement, r.evaluations, r.time_us
-    );
+    crate::outln!(
+        "swarm iterations {} (last improvement {}), LM iterations {}, evaluations {}, time {}",
+        r.iterations,
+        r.last_improvement,
+        r.refine_iterations,
+        r.evaluations,
+        format_time_us(r.time_us)
+    )?;
     if r.solutions.len() > 1 {
-        println!("{} distinct solutions:", r.solutions.len());
+        crate::outln!(
+            "{} distinct solutions (revolute joints in degrees, prismatic in {}):",
+            r.solutions.len(),
+            robot.unit()
+        )?;
         for s in &r.solutions {
-            println!(
-                "  {:?}",
-                s.joints
-                    .iter()
-                    .map(|v| (v * 1e6).round() / 1e6)
-                    .collect::<Vec<_>>()
-            );
+            crate::outln!("  {}", joints_text(robot, &s.joints))?;
         }
     }
+    Ok(())
 }
+
+/// Targets solved in parallel at a time: the file is read batch by batch, so memory does not
+/// grow with its length; results are printed in input order after each batch.
+const BATCH: usize = 1024;
 
 fn solve_many(
     robot: &swarmik::Robot,
     solver: &Solver,
-    path: &PathBuf,
+    path: &std::path::Path,
     seed: u64,
 ) -> Result<ExitCode> {
-    let file =
-        std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut lines = Vec::new();
-    for (i, l) in std::io::BufReader::new(file).lines().enumerate() {
-        let l = l.with_context(|| format!("{}: cannot read line {}", path.display(), i + 1))?;
-        if !l.trim().is_empty() {
-            lines.push((i + 1, l));
-        }
-    }
-    let bar = ProgressBar::new(lines.len() as u64);
+    let name = input_name(path);
+    let mut input = open_input(path)?;
+    let bar = ProgressBar::new_spinner();
     bar.set_style(
-        ProgressStyle::with_template("{spinner} solving [{bar:30}] {pos}/{len} targets, ETA {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template("{spinner} solving: {pos} targets, {per_sec}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
     );
-    let results: Vec<(usize, std::result::Result<SolveReport, String>)> = lines
-        .par_iter()
-        .map(|(n, l)| {
-            let r = (|| -> Result<SolveReport> {
-                let v: Value = serde_json::from_str(l).context("malformed JSON")?;
-                let goal = goal_from_json(robot, &v)?;
-                // A per-target seed derived from the master seed and the line number, so results
-                // do not depend on scheduling.
-                Ok(solver.solve(robot, &goal, swarmik::seed::derive(seed, *n as u64))?)
-            })();
-            bar.inc(1);
-            (*n, r.map_err(|e| format!("{e:#}")))
-        })
-        .collect();
-    bar.finish_and_clear();
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
-    let (mut all_ok, mut errors) = (true, 0usize);
-    for (n, r) in &results {
-        match r {
-            Ok(r) => {
-                all_ok &= r.success;
-                let mut v = report_json(robot, r);
-                if let Value::Object(m) = &mut v {
-                    m.insert("line".into(), json!(n));
-                }
-                writeln!(out, "{}", serde_json::to_string(&v)?)?;
+    let (mut all_ok, mut errors, mut count) = (true, 0usize, 0usize);
+    let mut line_no = 0usize;
+    let mut batch: Vec<(usize, String)> = Vec::with_capacity(BATCH);
+    loop {
+        batch.clear();
+        let mut eof = false;
+        while batch.len() < BATCH {
+            let mut l = String::new();
+            let n = input
+                .read_line(&mut l)
+                .with_context(|| format!("{name}: cannot read line {}", line_no + 1))?;
+            if n == 0 {
+                eof = true;
+                break;
             }
-            Err(e) => {
-                errors += 1;
-                eprintln!("error: {}: line {n}: {e}", path.display());
-                writeln!(out, "{}", json!({"line": n, "error": e}))?;
+            line_no += 1;
+            if !l.trim().is_empty() {
+                batch.push((line_no, l));
             }
         }
+        count += batch.len();
+        let results: Vec<(usize, std::result::Result<SolveReport, String>)> = batch
+            .par_iter()
+            .map(|(n, l)| {
+                let r = (|| -> Result<SolveReport> {
+                    let v: Value = serde_json::from_str(l).context("malformed JSON")?;
+                    let goal = goal_from_json(robot, &v)?;
+                    // A per-target seed derived from the master seed and the line number, so
+                    // results do not depend on scheduling.
+                    Ok(solver.solve(robot, &goal, swarmik::seed::derive(seed, *n as u64))?)
+                })();
+                bar.inc(1);
+                (*n, r.map_err(|e| crate::output::error_text(&e)))
+            })
+            .collect();
+        for (n, r) in &results {
+            match r {
+                Ok(r) => {
+                    all_ok &= r.success;
+                    let mut v = report_json(robot, r);
+                    if let Value::Object(m) = &mut v {
+                        m.insert("line".into(), json!(n));
+                    }
+                    crate::outln!("{}", serde_json::to_string(&v)?)?;
+                }
+                Err(e) => {
+                    errors += 1;
+                    bar.suspend(|| {
+                        crate::output::warn(format_args!("error: {name}: line {n}: {e}"))
+                    });
+                    crate::outln!("{}", json!({"line": n, "error": e}))?;
+                }
+            }
+        }
+        if eof {
+            break;
+        }
     }
-    out.flush()?;
-    Ok(if errors > 0 {
-        ExitCode::from(1)
+    bar.finish_and_clear();
+    if count == 0 {
+        bail!("{name} holds no targets (one JSON object per line)");
+    }
+    Ok(crate::output::exit(if errors > 0 {
+        crate::output::EXIT_ERROR
     } else if all_ok {
-        ExitCode::SUCCESS
+        crate::output::EXIT_OK
     } else {
-        ExitCode::from(2)
-    })
+        crate::output::EXIT_NOT_SOLVED
+    }))
 }

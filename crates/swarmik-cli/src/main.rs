@@ -8,6 +8,7 @@ mod cmd_fk;
 mod cmd_robots;
 mod cmd_solve;
 mod cmd_track;
+mod output;
 mod targets;
 
 use clap::{Parser, Subcommand};
@@ -15,7 +16,7 @@ use std::process::ExitCode;
 
 /// Robot inverse kinematics with particle swarms.
 #[derive(Parser)]
-#[command(name = "swarmik", version, about, long_about = None)]
+#[command(name = "swarmik", version, about, long_about = None, after_help = output::EXIT_CODES_HELP)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -27,9 +28,11 @@ enum Command {
     Robots(cmd_robots::RobotsArgs),
     /// Forward kinematics: print every end-effector pose for a joint vector.
     Fk(cmd_fk::FkArgs),
-    /// Inverse kinematics: find joints that reach a target pose (exit 0 solved, 2 not, 1 error).
+    /// Inverse kinematics: find joints that reach a target pose (exit 0 solved, 3 not, 1 error).
+    #[command(after_help = output::EXIT_CODES_HELP)]
     Solve(cmd_solve::SolveArgs),
     /// Solve a trajectory of poses with warm starts and branch continuity.
+    #[command(after_help = output::EXIT_CODES_HELP)]
     Track(cmd_track::TrackArgs),
     /// Benchmarks: `bench ik` runs the TRAC-IK protocol.
     Bench(cmd_bench::BenchArgs),
@@ -38,7 +41,19 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // Help and version go to standard output (exit 0), usage errors to standard error
+            // (exit 2); a closed pipe is no reason to panic.
+            let _ = e.print();
+            return output::exit(if e.use_stderr() {
+                output::EXIT_USAGE
+            } else {
+                output::EXIT_OK
+            });
+        }
+    };
     let result = match cli.command {
         Command::Robots(a) => cmd_robots::run(a),
         Command::Fk(a) => cmd_fk::run(a),
@@ -47,11 +62,14 @@ fn main() -> ExitCode {
         Command::Bench(a) => cmd_bench::run(a),
         Command::Experiment(a) => cmd_experiment::run(a),
     };
+    let result = result.and_then(|code| output::flush().map(|_| code));
     match result {
         Ok(code) => code,
+        // The reader of standard output has gone (`| head -1`): it has what it wanted.
+        Err(e) if output::is_closed_pipe(&e) => output::exit(output::EXIT_OK),
         Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(1)
+            output::warn(format_args!("error: {}", output::error_text(&e)));
+            output::exit(output::EXIT_ERROR)
         }
     }
 }

@@ -86,6 +86,10 @@ impl ExperimentKind {
     }
 }
 
+/// Largest `iterations` of a run that records its best-fitness curve (one value per iteration
+/// until the runner thins it: 128 MiB at this limit).
+pub const MAX_CURVE_ITERATIONS: usize = 1 << 24;
+
 /// Where the targets of a cell's runs come from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -307,6 +311,21 @@ impl ExperimentConfig {
         }
         if self.swarm < 2 {
             return Err(Error::InvalidConfig("`swarm` must be at least 2".into()));
+        }
+        if self.swarm > swarmik::pso::config::MAX_SWARM_COORDINATES {
+            return Err(Error::InvalidConfig(format!(
+                "`swarm` = {} exceeds the limit of {} particle coordinates",
+                self.swarm,
+                swarmik::pso::config::MAX_SWARM_COORDINATES
+            )));
+        }
+        if self.record_curves && self.iterations > MAX_CURVE_ITERATIONS {
+            return Err(Error::InvalidConfig(format!(
+                "`iterations` = {} with curves exceeds the limit of {MAX_CURVE_ITERATIONS} \
+                 (a run's curve is held in memory before it is thinned); record no curves \
+                 (--no-curves) or run fewer iterations",
+                self.iterations
+            )));
         }
         if self.record_curves && self.curve_points < 2 {
             return Err(Error::InvalidConfig(

@@ -50,6 +50,25 @@ pub enum Error {
         /// The shard asked for now.
         requested: String,
     },
+    /// The output folder holds files but no experiment.
+    #[error(
+        "`{dir}` is not empty and holds no experiment ({entries}); \
+         give an empty or new folder, or an experiment folder to resume"
+    )]
+    ForeignFolder {
+        /// The folder.
+        dir: PathBuf,
+        /// Some of the files found.
+        entries: String,
+    },
+    /// Another process is running an experiment in the folder.
+    #[error("`{dir}` is in use by {holder}; wait for it to finish or use another folder")]
+    Locked {
+        /// The folder.
+        dir: PathBuf,
+        /// `process PID` of the holder.
+        holder: String,
+    },
     /// The executor failed on one run.
     #[error("run {run} of cell `{cell}` failed: {message}")]
     Executor {
@@ -99,5 +118,20 @@ impl Error {
             path: path.into(),
             source,
         }
+    }
+}
+
+/// `a, b, c` for up to `max` items, then `… and N more`: error messages stay short.
+pub fn short_list(items: &[String], max: usize) -> String {
+    let shown = items
+        .iter()
+        .take(max)
+        .cloned()
+        .collect::<Vec<_>>()
+        .join(", ");
+    if items.len() > max {
+        format!("{shown}, … and {} more", items.len() - max)
+    } else {
+        shown
     }
 }

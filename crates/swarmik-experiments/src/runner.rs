@@ -118,7 +118,7 @@ impl std::fmt::Display for Shard {
 pub struct RunOptions {
     /// Only this slice of the runs.
     pub shard: Option<Shard>,
-    /// Worker threads (`None`: rayon's global pool, i.e. all cores).
+    /// Worker threads, at least 1 (`None`: rayon's global pool, i.e. all cores).
     pub threads: Option<usize>,
     /// Stop after this many new runs (for tests and quick looks; `None`: all).
     pub max_new_runs: Option<usize>,
@@ -139,9 +139,89 @@ pub struct Summary {
     pub warnings: Vec<String>,
 }
 
+/// The lock file of an experiment folder: it holds the process id of the run that owns the
+/// folder, under an advisory lock of the operating system, which releases it when that process
+/// ends in any way (also `kill -9`), so a lock left behind never blocks a resume.
+pub const LOCK_FILE: &str = "experiment.lock";
+
+/// The held lock of an experiment folder (released when dropped or when the process ends).
+#[derive(Debug)]
+pub struct FolderLock {
+    _file: std::fs::File,
+}
+
+/// Takes the lock of experiment folder `dir` (which must exist), or names the process id of
+/// the process that holds it.
+pub fn lock_folder(dir: &Path) -> Result<FolderLock> {
+    use std::io::{Read, Seek, Write};
+    let path = dir.join(LOCK_FILE);
+    let mut file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(|e| Error::io("cannot open lock file", &path, e))?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            let mut text = String::new();
+            let _ = file.read_to_string(&mut text);
+            let pid = text.trim();
+            return Err(Error::Locked {
+                dir: dir.to_path_buf(),
+                holder: if pid.is_empty() {
+                    "another process".to_string()
+                } else {
+                    format!("process {pid}")
+                },
+            });
+        }
+        Err(std::fs::TryLockError::Error(e)) => {
+            return Err(Error::io("cannot lock", &path, e));
+        }
+    }
+    let pid = std::process::id();
+    file.set_len(0)
+        .and_then(|_| file.rewind())
+        .and_then(|_| writeln!(file, "{pid}"))
+        .and_then(|_| file.flush())
+        .map_err(|e| Error::io("cannot write lock file", &path, e))?;
+    Ok(FolderLock { _file: file })
+}
+
+/// Refuses a folder that holds files but no experiment (no manifest): running into it would
+/// overwrite them (`tables.md`, CSV files, `plots/`).
+fn check_not_foreign(dir: &Path) -> Result<()> {
+    if dir.join(MANIFEST_FILE).exists() {
+        return Ok(());
+    }
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(Error::io("cannot list folder", dir, e)),
+    };
+    let mut others: Vec<String> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n != LOCK_FILE && n != PROBE_FILE)
+        .collect();
+    if others.is_empty() {
+        return Ok(());
+    }
+    others.sort();
+    Err(Error::ForeignFolder {
+        dir: dir.to_path_buf(),
+        entries: crate::error::short_list(&others, 5),
+    })
+}
+
+/// The empty file that checks a folder is writable (removed at once).
+const PROBE_FILE: &str = ".swarmik-write-test";
+
 fn ensure_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io("cannot create folder", dir, e))?;
-    let probe = dir.join(".swarmik-write-test");
+    let probe = dir.join(PROBE_FILE);
     std::fs::write(&probe, b"").map_err(|e| Error::io("cannot write into folder", dir, e))?;
     let _ = std::fs::remove_file(&probe);
     Ok(())
@@ -157,7 +237,8 @@ fn canonical_runs(cells: &[Cell], runs: usize) -> Vec<(usize, usize)> {
 /// Runs (or resumes) an experiment into `out_dir`.
 ///
 /// Creates `out_dir`, writes `experiment.json` on first use, and refuses a folder that holds
-/// another configuration or another shard. Runs already in `records.jsonl` are skipped; the
+/// another configuration or another shard, a folder that holds other files but no experiment,
+/// and a folder another process is running in ([`LOCK_FILE`]). Runs already in `records.jsonl` are skipped; the
 /// others run in parallel and are appended as they finish, so the file's order depends on
 /// scheduling but its content does not. The caller checks robot names with
 /// [`ExperimentConfig::check`] first; everything else is checked here.
@@ -170,7 +251,18 @@ pub fn run_experiment(
 ) -> Result<Summary> {
     let robots: Vec<&str> = config.robots.iter().map(String::as_str).collect();
     config.check(&robots)?;
+    if options.threads == Some(0) {
+        return Err(Error::InvalidConfig(
+            "threads must be at least 1 (leave it unset for all cores)".into(),
+        ));
+    }
+    if out_dir.is_dir() {
+        check_not_foreign(out_dir)?;
+    }
     ensure_dir(out_dir)?;
+    // Held until this function returns: a second process on the same folder refuses.
+    let _lock = lock_folder(out_dir)?;
+    check_not_foreign(out_dir)?;
     let fingerprint = config.fingerprint();
     match read_manifest(out_dir)? {
         Some(m) => {
@@ -280,7 +372,7 @@ pub fn run_experiment(
     let result = match options.threads {
         None => pending.par_iter().try_for_each(work),
         Some(t) => rayon::ThreadPoolBuilder::new()
-            .num_threads(t.max(1))
+            .num_threads(t)
             .build()
             .map_err(|e| Error::InvalidConfig(format!("cannot start {t} threads: {e}")))?
             .install(|| pending.par_iter().try_for_each(work)),

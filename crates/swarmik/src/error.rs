@@ -70,6 +70,26 @@ pub enum Error {
         /// Upper limit.
         upper: f64,
     },
+    /// A joint value beyond what the kinematics accept (see
+    /// [`crate::kinematics::robot::MAX_ANGLE_RAD`] and [`crate::kinematics::robot::MAX_REACH`]),
+    /// whatever the limits.
+    #[error("joint {index} (`{name}`) = {value:e} is beyond the kinematics' bound ±{bound:e}")]
+    BeyondBound {
+        /// Position in the flat joint vector.
+        index: usize,
+        /// Joint name.
+        name: String,
+        /// The value.
+        value: f64,
+        /// The bound (rad for revolute joints, robot unit for prismatic ones).
+        bound: f64,
+    },
+    /// A computed result (a pose, an error) that is not finite.
+    #[error("the result is not finite: {0}")]
+    NonFiniteResult(String),
+    /// A size (particles × joints, iterations, solutions) too large to allocate.
+    #[error("too large: {0}")]
+    TooLarge(String),
     /// A target that is malformed (wrong number of poses, NaN, non-orthonormal rotation...).
     #[error("invalid target: {0}")]
     InvalidTarget(String),

@@ -72,7 +72,8 @@ pub const DEFAULT_LAMBDA_M_PER_RAD: f64 = 0.1;
 pub struct PoseReport {
     /// Position error per end-effector (robot unit).
     pub position_error: Vec<f64>,
-    /// Orientation error per end-effector (rad; 0 for position-only targets).
+    /// Orientation error per end-effector (rad; reported for position-only targets too, which
+    /// do not constrain it).
     pub orientation_error: Vec<f64>,
     /// Every end-effector within tolerance and every joint inside its limits.
     pub success: bool,
@@ -273,13 +274,10 @@ impl<'a> PoseObjective<'a> {
         let mut pe = Vec::with_capacity(ne);
         let mut oe = Vec::with_capacity(ne);
         let mut ok = self.robot.within_limits(q);
-        for ((pose, t), on) in poses
-            .iter()
-            .zip(&self.goal.targets)
-            .zip(&self.orientation_on)
-        {
+        for (pose, t) in poses.iter().zip(&self.goal.targets) {
+            // The true orientation error even for position-only targets; success is judged on
+            // the constrained axes only (`within`).
             let (ep, er) = pose_errors(pose, &t.pose);
-            let er = if *on != 0.0 { er } else { 0.0 };
             ok &= within(
                 pose,
                 t,

@@ -73,7 +73,7 @@ pub struct RefineConfig {
     /// Weight λ of the orientation rows (robot length unit per rad); `None` = a quarter of the
     /// robot's [`Robot::reach`], a lever arm of the robot's size, so that rotation and
     /// translation errors weigh alike while the search is far from a solution (or, for a robot
-    /// without lengths, position tolerance / orientation tolerance).
+    /// without lengths, one robot unit per radian).
     pub orientation_weight: Option<f64>,
     /// Initial damping μ₀ (dimensionless: relative to the Marquardt scaling `D`).
     pub initial_damping: f64,
@@ -191,10 +191,12 @@ impl ValidRefineConfig {
     pub fn orientation_weight(&self, robot: &Robot) -> f64 {
         self.0.orientation_weight.unwrap_or_else(|| {
             let r = robot.reach();
-            if r.is_finite() && r > 0.0 {
+            if r.is_finite() && r > f64::MIN_POSITIVE {
                 0.25 * r
             } else {
-                self.position_tolerance(robot) / self.0.orientation_tolerance
+                // No lengths at all (a wrist, a gimbal): only the orientation rows carry
+                // information, and one robot unit per radian weighs them as the position rows.
+                1.0
             }
         })
     }
@@ -1196,7 +1198,7 @@ pub fn solve_lm_with(
     if let Some(q0) = q0 {
         robot.check_joints(q0, true)?;
     }
-    let deadline = budget.time_limit.map(|t| start + t);
+    let deadline = budget.time_limit.and_then(|t| start.checked_add(t));
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut q = q0.map_or_else(|| robot.middle(), <[f64]>::to_vec);
     let mut best: Option<(Vec<f64>, RefineOutcome)> = None;

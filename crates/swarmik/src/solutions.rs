@@ -163,7 +163,7 @@ pub fn find_solutions(
     if let Some(q) = near {
         robot.check_joints(q, true)?;
     }
-    let deadline = scfg.time_limit.map(|t| start + t);
+    let deadline = scfg.time_limit.and_then(|t| start.checked_add(t));
     let mut reference = near.map_or_else(|| robot.middle(), <[f64]>::to_vec);
     robot.clamp_to_limits(&mut reference);
     let (lower, upper) = (robot.lower(), robot.upper());

@@ -21,7 +21,7 @@ use crate::pso::{
 };
 use crate::refine::{refine_checked, RefineConfig, RefineWorkspace, ValidRefineConfig};
 use serde::{Deserialize, Serialize};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// Names of the non-swarm algorithms.
 pub const SOLVER_ALGORITHMS: [&str; 2] = ["hybrid", "lm"];
@@ -76,7 +76,10 @@ pub struct SolverConfig {
     pub tolerances: Tolerances,
     /// Wall-time budget per solve (milliseconds).
     pub timeout_ms: Option<f64>,
-    /// Number of distinct solutions wanted (1; 0 = all that can be found).
+    /// Number of distinct solutions wanted (default 1; 0 = all that can be found). In a TOML
+    /// configuration "all" is spelled `solutions = "all"`; `solutions = 0` there is refused as
+    /// ambiguous.
+    #[serde(with = "solutions_count")]
     pub solutions: usize,
     /// Prefer solutions close to these joints.
     pub near: Option<Vec<f64>>,
@@ -198,7 +201,8 @@ pub struct SolveReport {
     pub success: bool,
     /// Position error per end-effector (robot unit).
     pub position_error: Vec<f64>,
-    /// Orientation error per end-effector (rad; 0 for position-only targets).
+    /// Orientation error per end-effector (rad; reported for position-only targets too, which
+    /// do not constrain it).
     pub orientation_error: Vec<f64>,
     /// Swarm iterations (summed over restarts).
     pub iterations: usize,
@@ -281,10 +285,13 @@ impl Solver {
         r.check()
     }
 
+    /// The deadline of a solve started at `start`; `None` without a budget or for one too large
+    /// for the clock (no budget, in effect).
     fn deadline(&self, start: Instant) -> Option<Instant> {
         self.cfg
             .timeout_ms
-            .map(|ms| start + Duration::from_secs_f64(ms * 1e-3))
+            .and_then(crate::pso::config::duration_from_ms)
+            .and_then(|d| start.checked_add(d))
     }
 
     /// Solves `goal` for `robot` from `seed`.
@@ -302,6 +309,9 @@ impl Solver {
     ) -> Result<SolveReport> {
         let start = Instant::now();
         goal.check(robot)?;
+        if self.cfg.algorithm != "lm" {
+            crate::pso::config::check_swarm_size(self.cfg.swarm.swarm_size, robot.dof())?;
+        }
         if let Some(near) = &self.cfg.near {
             robot.check_joints(near, false)?;
         }
@@ -552,8 +562,11 @@ impl Solver {
     }
 }
 
-fn remaining_ms(d: Instant) -> u64 {
-    (d.saturating_duration_since(Instant::now()).as_millis() as u64).max(1)
+/// The time left until `d`, in milliseconds (fractions kept: the swarm honours sub-millisecond
+/// budgets); at least one nanosecond, so that a spent budget stops the swarm after its
+/// initial evaluation.
+fn remaining_ms(d: Instant) -> f64 {
+    (d.saturating_duration_since(Instant::now()).as_secs_f64() * 1e3).max(1e-6)
 }
 
 fn fitness(obj: &PoseObjective<'_>, ws: &mut PoseWorkspace, q: &[f64]) -> f64 {
@@ -604,5 +617,55 @@ impl<'o> Polish<PoseObjective<'o>> for LmPolish<'_> {
             Ok(_) => fitness(obj, ws, x),
             Err(_) => f64::INFINITY,
         }
+    }
+}
+
+/// `solutions` in a configuration file: a count of at least 1, or `"all"` (0 in memory).
+mod solutions_count {
+    use serde::{de, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(n: &usize, s: S) -> Result<S::Ok, S::Error> {
+        if *n == 0 {
+            s.serialize_str("all")
+        } else {
+            s.serialize_u64(*n as u64)
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+        struct Count;
+        impl de::Visitor<'_> for Count {
+            type Value = usize;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a number of solutions of at least 1, or \"all\"")
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<usize, E> {
+                match usize::try_from(v) {
+                    Ok(0) => Err(E::custom(
+                        "solutions = 0 is ambiguous: give a count of at least 1, or \"all\"",
+                    )),
+                    Ok(n) => Ok(n),
+                    Err(_) => Err(E::custom(format!(
+                        "solutions must be at least 1 (or \"all\"), got {v}"
+                    ))),
+                }
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<usize, E> {
+                match i64::try_from(v) {
+                    Ok(v) => self.visit_i64(v),
+                    Err(_) => Err(E::custom(format!("solutions = {v} is too large"))),
+                }
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<usize, E> {
+                if v == "all" {
+                    Ok(0)
+                } else {
+                    Err(E::custom(format!(
+                        "solutions must be a number or \"all\", got \"{v}\""
+                    )))
+                }
+            }
+        }
+        d.deserialize_any(Count)
     }
 }

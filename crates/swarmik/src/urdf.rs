@@ -51,7 +51,7 @@ use crate::kinematics::{
     EndEffectorSpec, FixedTransform, Frame, Joint, JointKind, LengthUnit, Motion, Robot, Segment,
 };
 use nalgebra::{Rotation3, Unit, Vector3};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 /// Reads a URDF file and builds the robot from `base` to the links `tips`.
@@ -97,8 +97,9 @@ impl<'a> LinkTree<'a> {
             }
         }
         let mut parent_joint: HashMap<&str, usize> = HashMap::new();
+        let mut joint_names: HashSet<&str> = HashSet::with_capacity(urdf.joints.len());
         for (i, j) in urdf.joints.iter().enumerate() {
-            if urdf.joints[..i].iter().any(|o| o.name == j.name) {
+            if !joint_names.insert(j.name.as_str()) {
                 return err(format!("duplicate joint name `{}`", j.name));
             }
             for (role, link) in [("parent", &j.parent.link), ("child", &j.child.link)] {
@@ -123,21 +124,30 @@ impl<'a> LinkTree<'a> {
             }
             parent_joint.insert(j.child.link.as_str(), i);
         }
-        // With one parent per link, a cycle is a walk up that never reaches a root.
+        // With one parent per link, a cycle is a walk up that never reaches a root. Each walk
+        // stops at the first link already known to reach a root, so every link is walked over
+        // once: linear time.
+        let mut reaches_root: HashSet<&str> = HashSet::with_capacity(urdf.links.len());
+        let mut walk: Vec<&str> = Vec::new();
+        let mut on_walk: HashSet<&str> = HashSet::new();
         for l in &urdf.links {
+            walk.clear();
+            on_walk.clear();
             let mut cur = l.name.as_str();
-            for _ in 0..=urdf.joints.len() {
+            while !reaches_root.contains(cur) {
+                if !on_walk.insert(cur) {
+                    return err(format!(
+                        "the joints above link `{}` form a cycle: closed kinematic loops are not supported",
+                        l.name
+                    ));
+                }
+                walk.push(cur);
                 match parent_joint.get(cur) {
                     Some(&j) => cur = urdf.joints[j].parent.link.as_str(),
                     None => break,
                 }
             }
-            if parent_joint.contains_key(cur) {
-                return err(format!(
-                    "the joints above link `{}` form a cycle: closed kinematic loops are not supported",
-                    l.name
-                ));
-            }
+            reaches_root.extend(walk.iter().copied());
         }
         Ok(LinkTree { urdf, parent_joint })
     }

@@ -68,7 +68,7 @@ fn iterations_do_not_allocate() {
             ..SwarmConfig::default()
         },
         SwarmConfig {
-            max_time_ms: Some(60_000),
+            max_time_ms: Some(60_000.0),
             max_evaluations: Some(1 << 40),
             ..SwarmConfig::default().with_preset("pso13").expect("preset")
         },

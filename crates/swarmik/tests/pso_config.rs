@@ -79,8 +79,12 @@ fn penalty_mode() {
 fn budgets() {
     rejects(&with(|c| c.max_evaluations = Some(39)), "max_evaluations");
     ok(&with(|c| c.max_evaluations = Some(40)));
-    rejects(&with(|c| c.max_time_ms = Some(0)), "max_time_ms");
-    ok(&with(|c| c.max_time_ms = Some(1)));
+    rejects(&with(|c| c.max_time_ms = Some(0.0)), "max_time_ms");
+    ok(&with(|c| c.max_time_ms = Some(1.0)));
+    rejects(&with(|c| c.max_time_ms = Some(f64::NAN)), "max_time_ms");
+    rejects(&with(|c| c.max_time_ms = Some(-1.0)), "max_time_ms");
+    ok(&with(|c| c.max_time_ms = Some(0.05)));
+    ok(&with(|c| c.max_time_ms = Some(1e300)));
     rejects(
         &with(|c| c.target_fitness = Some(f64::NAN)),
         "target_fitness",

@@ -216,7 +216,7 @@ fn stops_on_goal_target_and_budgets() {
 
     let s = swarm(|c| {
         c.iterations = usize::MAX / 2;
-        c.max_time_ms = Some(30);
+        c.max_time_ms = Some(30.0);
     });
     let o = run(&s, &plain, 4);
     assert_eq!(o.stop, StopReason::Timeout);

@@ -22,12 +22,24 @@ use crate::cpu::{has_avx2, has_avx512};
 impl Robot {
     /// Poses of every end-effector (in [`Robot::end_effectors`] order) for joint vector `q`.
     ///
-    /// Checks the length and finiteness of `q`, not the limits (see [`Robot::check_joints`]).
+    /// Checks the length, finiteness and kinematic bounds of `q`, not the limits (see
+    /// [`Robot::check_joints`]), and refuses a non-finite pose.
     pub fn fk(&self, q: &[f64]) -> Result<Vec<Frame>> {
         self.check_joints(q, true)?;
         let mut ws = FkWorkspace::new(self);
         let mut out = vec![Frame::IDENTITY; self.end_effectors().len()];
         self.fk_into(q, &mut ws, &mut out);
+        if let Some((e, _)) = self
+            .end_effectors()
+            .iter()
+            .zip(&out)
+            .find(|(_, p)| !p.is_finite())
+        {
+            return Err(crate::Error::NonFiniteResult(format!(
+                "the pose of end-effector `{}`",
+                e.name
+            )));
+        }
         Ok(out)
     }
 

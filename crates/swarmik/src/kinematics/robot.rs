@@ -17,6 +17,15 @@ use super::sincos::{sin_cos, sin_cos_body};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
+/// Largest magnitude of a revolute joint value, limit or angle offset (rad) the kinematics
+/// accept: the sine/cosine reduction is within 2 ulp up to this size (about 16 000 turns).
+pub const MAX_ANGLE_RAD: f64 = 1e5;
+
+/// Largest sum of a robot's lengths ([`Robot::reach`], robot length unit) the kinematics
+/// accept, and the largest magnitude of a prismatic joint value: every product and sum of the
+/// forward kinematics and the Jacobian then stays far from overflow.
+pub const MAX_REACH: f64 = 1e12;
+
 /// The length unit of a robot: every length in its file and results is in this unit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum LengthUnit {
@@ -347,7 +356,8 @@ impl Robot {
         if end_effectors.is_empty() {
             return bad("no end-effector".into());
         }
-        for (i, j) in joints.iter().enumerate() {
+        let mut joint_names = std::collections::HashSet::with_capacity(joints.len());
+        for j in &joints {
             if !(j.lower.is_finite() && j.upper.is_finite()) {
                 return bad(format!("joint `{}` has non-finite limits", j.name));
             }
@@ -357,7 +367,23 @@ impl Robot {
                     j.name, j.lower, j.upper
                 ));
             }
-            if joints[..i].iter().any(|o| o.name == j.name) {
+            let bound = match j.kind {
+                JointKind::Revolute => MAX_ANGLE_RAD,
+                JointKind::Prismatic => MAX_REACH,
+            };
+            if j.lower.abs().max(j.upper.abs()) > bound {
+                return bad(format!(
+                    "joint `{}` has limits [{}, {}] beyond ±{bound:e} {} (the kinematics' bound)",
+                    j.name,
+                    j.lower,
+                    j.upper,
+                    match j.kind {
+                        JointKind::Revolute => "rad",
+                        JointKind::Prismatic => unit.symbol(),
+                    }
+                ));
+            }
+            if !joint_names.insert(j.name.as_str()) {
                 return bad(format!("duplicate joint name `{}`", j.name));
             }
         }
@@ -380,6 +406,12 @@ impl Robot {
                 && fixed_is_finite(&s.post))
             {
                 return bad(format!("segment `{}` has a non-finite parameter", s.name));
+            }
+            if s.theta.abs() > MAX_ANGLE_RAD {
+                return bad(format!(
+                    "segment `{}` has an angle offset {} beyond ±{MAX_ANGLE_RAD:e} rad (the kinematics' bound)",
+                    s.name, s.theta
+                ));
             }
             if let Some(j) = s.motion.joint() {
                 if j >= joints.len() {
@@ -406,14 +438,15 @@ impl Robot {
             return bad(format!("joint `{}` moves no segment", joints[j].name));
         }
         let mut ees = Vec::with_capacity(end_effectors.len());
-        for (k, e) in end_effectors.iter().enumerate() {
+        let mut ee_names = std::collections::HashSet::with_capacity(end_effectors.len());
+        for e in &end_effectors {
             if e.segment >= segments.len() {
                 return bad(format!(
                     "end-effector `{}` refers to a missing segment",
                     e.name
                 ));
             }
-            if end_effectors[..k].iter().any(|o| o.name == e.name) {
+            if !ee_names.insert(e.name.as_str()) {
                 return bad(format!("duplicate end-effector name `{}`", e.name));
             }
             if !e.tool.is_finite() {
@@ -450,6 +483,13 @@ impl Robot {
             })
             .sum::<f64>()
             + ees.iter().map(|e| e.tool.translation().norm()).sum::<f64>();
+        let total = reach + base.translation().norm();
+        if total.is_nan() || total > MAX_REACH {
+            return bad(format!(
+                "the lengths sum to {total:e} {}, beyond the kinematics' bound {MAX_REACH:e}",
+                unit.symbol()
+            ));
+        }
         Ok(Robot {
             name,
             unit,
@@ -552,6 +592,18 @@ impl Robot {
                     index: i,
                     name: j.name.clone(),
                     value: v,
+                });
+            }
+            let bound = match j.kind {
+                JointKind::Revolute => MAX_ANGLE_RAD,
+                JointKind::Prismatic => MAX_REACH,
+            };
+            if v.abs() > bound {
+                return Err(Error::BeyondBound {
+                    index: i,
+                    name: j.name.clone(),
+                    value: v,
+                    bound,
                 });
             }
             // A tiny tolerance absorbs degree/radian round-off at the limits.

@@ -76,8 +76,9 @@ pub struct SwarmConfig {
     pub stop_on_goal: bool,
     /// Budget of fitness evaluations; the run never exceeds it (≥ `swarm_size`).
     pub max_evaluations: Option<u64>,
-    /// Wall-time budget in milliseconds (> 0), checked once per iteration.
-    pub max_time_ms: Option<u64>,
+    /// Wall-time budget in milliseconds (> 0, fractions allowed), checked once per iteration.
+    /// A budget beyond what the clock can represent means no budget.
+    pub max_time_ms: Option<f64>,
     /// Stop once the best fitness is `<=` this value.
     pub target_fitness: Option<f64>,
 }
@@ -111,7 +112,7 @@ impl SwarmConfig {
 
     /// The wall-time budget as a `Duration`.
     pub fn max_time(&self) -> Option<Duration> {
-        self.max_time_ms.map(Duration::from_millis)
+        self.max_time_ms.and_then(duration_from_ms)
     }
 
     /// Checks every field; errors name the field.
@@ -147,8 +148,12 @@ impl SwarmConfig {
                 )));
             }
         }
-        if self.max_time_ms == Some(0) {
-            return Err(Error::InvalidConfig("max_time_ms must be > 0".into()));
+        if let Some(t) = self.max_time_ms {
+            if t.is_nan() || t <= 0.0 {
+                return Err(Error::InvalidConfig(format!(
+                    "max_time_ms must be > 0, got {t}"
+                )));
+            }
         }
         if let Some(t) = self.target_fitness {
             if !t.is_finite() {
@@ -181,5 +186,27 @@ impl std::ops::Deref for ValidSwarmConfig {
     type Target = SwarmConfig;
     fn deref(&self) -> &SwarmConfig {
         &self.0
+    }
+}
+
+/// A budget of `ms` milliseconds as a `Duration`; `None` when it is too large for one (no
+/// budget, in effect: more than 500 billion years) or negative or NaN.
+pub fn duration_from_ms(ms: f64) -> Option<Duration> {
+    Duration::try_from_secs_f64(ms * 1e-3).ok()
+}
+
+/// Largest swarm size × dimension a swarm allocates (each of its position, velocity and
+/// personal-best arrays then takes at most 32 MiB).
+pub const MAX_SWARM_COORDINATES: usize = 1 << 22;
+
+/// Refuses a swarm of `swarm_size` particles in `dim` dimensions that would exceed
+/// [`MAX_SWARM_COORDINATES`], before anything is allocated.
+pub fn check_swarm_size(swarm_size: usize, dim: usize) -> Result<()> {
+    match swarm_size.checked_mul(dim) {
+        Some(n) if n <= MAX_SWARM_COORDINATES => Ok(()),
+        _ => Err(Error::TooLarge(format!(
+            "a swarm of {swarm_size} particles × {dim} joints exceeds the limit of \
+             {MAX_SWARM_COORDINATES} particle coordinates"
+        ))),
     }
 }

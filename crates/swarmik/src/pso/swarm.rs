@@ -151,6 +151,7 @@ impl Swarm {
         P: Polish<O>,
     {
         check_box(obj)?;
+        super::config::check_swarm_size(self.config.swarm_size, obj.dim())?;
         let start = Instant::now();
         let cfg = &self.config;
         let mut run = Run::new(cfg, obj, ws, seed);
