@@ -450,3 +450,61 @@ fn curves_are_thinned_and_only_kept_where_plotted() {
         assert_eq!(c[3], r.outcome.final_fitness + 10.0 / 13.0);
     }
 }
+
+#[test]
+fn a_folder_with_other_files_is_refused_and_left_alone() {
+    let dir = tmp("foreign");
+    std::fs::create_dir_all(dir.join("plots")).unwrap();
+    std::fs::write(dir.join("tables.md"), "mine\n").unwrap();
+    let e = run_experiment(&small(), &dir, &fake, &NoProgress, opts()).unwrap_err();
+    assert!(matches!(e, Error::ForeignFolder { .. }), "{e}");
+    assert!(e.to_string().contains("tables.md"), "{e}");
+    assert_eq!(
+        std::fs::read_to_string(dir.join("tables.md")).unwrap(),
+        "mine\n"
+    );
+    assert!(!dir.join("records.jsonl").exists());
+}
+
+#[test]
+fn a_locked_folder_is_refused_with_the_holders_pid() {
+    let dir = tmp("locked");
+    std::fs::create_dir_all(&dir).unwrap();
+    let held = swarmik_experiments::runner::lock_folder(&dir).unwrap();
+    let e = run_experiment(&small(), &dir, &fake, &NoProgress, opts()).unwrap_err();
+    let pid = std::process::id().to_string();
+    assert!(matches!(e, Error::Locked { .. }), "{e}");
+    assert!(e.to_string().contains(&format!("process {pid}")), "{e}");
+    // Released (as the OS does when the holder is killed): the same call resumes and runs.
+    drop(held);
+    let s = run_experiment(&small(), &dir, &fake, &NoProgress, opts()).unwrap();
+    assert_eq!(s.executed, s.total);
+}
+
+#[test]
+fn a_lock_file_left_by_a_killed_process_does_not_block() {
+    let dir = tmp("stale_lock");
+    std::fs::create_dir_all(&dir).unwrap();
+    // What kill -9 leaves: the file with the dead process's id, no lock held on it.
+    std::fs::write(
+        dir.join(swarmik_experiments::runner::LOCK_FILE),
+        "4194303\n",
+    )
+    .unwrap();
+    let s = run_experiment(&small(), &dir, &fake, &NoProgress, opts()).unwrap();
+    assert_eq!(s.executed, s.total);
+    let again = run_experiment(&small(), &dir, &fake, &NoProgress, opts()).unwrap();
+    assert_eq!(again.executed, 0);
+    assert_eq!(again.already_done, s.total);
+}
+
+#[test]
+fn zero_threads_are_refused() {
+    let dir = tmp("zero_threads");
+    let o = RunOptions {
+        threads: Some(0),
+        ..opts()
+    };
+    let e = run_experiment(&small(), &dir, &fake, &NoProgress, o).unwrap_err();
+    assert!(e.to_string().contains("threads"), "{e}");
+}
