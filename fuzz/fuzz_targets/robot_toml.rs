@@ -5,7 +5,7 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(text) = std::str::from_utf8(data) {
-        if let Ok(robot) = swarmik::robots::RobotFile::parse(text, "<fuzz>").and_then(|f| f.build())
+        if let Ok(robot) = swarmik::model::RobotFile::parse(text, "<fuzz>").and_then(|f| f.build())
         {
             let _ = robot.fk(&robot.middle());
         }

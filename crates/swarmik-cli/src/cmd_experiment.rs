@@ -259,7 +259,7 @@ pub fn run(a: ExperimentArgs) -> Result<ExitCode> {
     // Robots must load (a clear error names the unknown one) before anything is written.
     let executor = SwarmExecutor::new(&cfg.robots, cfg.paper_limits)?;
     for name in &cfg.robots {
-        let robot = swarmik::robots::load(name)?;
+        let robot = crate::args::load_robot(name)?;
         swarmik::pso::config::check_swarm_size(cfg.swarm, robot.dof())?;
     }
     let known: Vec<&str> = cfg.robots.iter().map(String::as_str).collect();

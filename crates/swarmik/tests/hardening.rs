@@ -2,10 +2,8 @@
 //! silent wrong answer.
 
 use proptest::prelude::*;
-use swarmik::goal::{EeTarget, Goal, GoalMode};
-use swarmik::robots::file::RobotFile;
-use swarmik::solve::{Solver, SolverConfig};
-use swarmik::{Error, Robot};
+use swarmik::model::RobotFile;
+use swarmik::{EeTarget, Error, Goal, GoalMode, Robot, Solver, SolverConfig, StopReason};
 
 fn robot(text: &str) -> Robot {
     RobotFile::parse(text, "<test>")
@@ -13,8 +11,12 @@ fn robot(text: &str) -> Robot {
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
+fn config(algorithm: &str) -> SolverConfig {
+    SolverConfig::for_algorithm(algorithm.parse().expect("a known algorithm"))
+}
+
 fn solver(algorithm: &str) -> Solver {
-    Solver::new(SolverConfig::for_algorithm(algorithm).unwrap()).unwrap()
+    Solver::new(config(algorithm)).expect("a valid configuration")
 }
 
 const WRIST1: &str = "name = \"wrist1\"\nunit = \"m\"\n[[joints]]\ntype = \"revolute\"\n";
@@ -30,7 +32,7 @@ fn lm_solves_robots_without_lengths() {
         assert_eq!(r.reach(), f64::MIN_POSITIVE, "no lengths at all");
         let goal = Goal::from_fk(&r, &q).unwrap();
         for algorithm in ["lm", "hybrid"] {
-            let rep = solver(algorithm).solve(&r, &goal, 7).unwrap();
+            let rep = solver(algorithm).solve_seeded(&r, &goal, 7).unwrap();
             assert!(rep.success, "{}/{algorithm}: {rep:?}", r.name());
             assert!(rep.orientation_error[0] <= 1e-6, "{rep:?}");
         }
@@ -39,7 +41,7 @@ fn lm_solves_robots_without_lengths() {
 
 #[test]
 fn position_only_targets_report_the_true_orientation_error() {
-    let r = swarmik::robots::builtin("articulated3").unwrap();
+    let r = swarmik::model::builtin("articulated3").unwrap();
     let q = [0.3, 0.2, -0.4];
     let pose = r.fk(&q).unwrap()[0];
     // The target's rotation is a quarter turn off any reachable one at this position.
@@ -54,7 +56,7 @@ fn position_only_targets_report_the_true_orientation_error() {
             axis_tolerance: None,
         }],
     };
-    let rep = solver("hybrid").solve(&r, &goal, 1).unwrap();
+    let rep = solver("hybrid").solve_seeded(&r, &goal, 1).unwrap();
     assert!(rep.success, "{rep:?}");
     let reached = r.fk(&rep.joints).unwrap()[0];
     let truth = swarmik::kinematics::orientation_error(&reached, &turned);
@@ -67,12 +69,12 @@ fn position_only_targets_report_the_true_orientation_error() {
 
 #[test]
 fn the_kinematics_refuse_what_they_cannot_compute() {
-    let r = swarmik::robots::builtin("articulated3").unwrap();
+    let r = swarmik::model::builtin("articulated3").unwrap();
     assert!(matches!(
         r.fk(&[1e16, 0.0, 0.0]),
         Err(Error::BeyondBound { index: 0, .. })
     ));
-    assert!(r.check_joints(&[1e6, 0.0, 0.0], true).is_err());
+    assert!(r.check_joints_ignoring_limits(&[1e6, 0.0, 0.0]).is_err());
     assert!(r.fk(&[1e4, 0.0, 0.0]).is_ok(), "a value inside the bound");
     for (text, what) in [
         ("[[joints]]\ntype = \"revolute\"\na = 1e308\n", "lengths"),
@@ -96,12 +98,15 @@ fn the_kinematics_refuse_what_they_cannot_compute() {
 
 #[test]
 fn oversized_swarms_are_refused_before_allocating() {
-    let r = swarmik::robots::builtin("dual_arm17").unwrap();
+    let r = swarmik::model::builtin("dual_arm17").unwrap();
     let goal = Goal::from_fk(&r, &r.middle()).unwrap();
     for n in [100_000_000usize, 1_000_000_000_000, usize::MAX] {
-        let mut cfg = SolverConfig::for_algorithm("spso").unwrap();
+        let mut cfg = config("spso");
         cfg.swarm.swarm_size = n;
-        let e = Solver::new(cfg).unwrap().solve(&r, &goal, 1).unwrap_err();
+        let e = Solver::new(cfg)
+            .unwrap()
+            .solve_seeded(&r, &goal, 1)
+            .unwrap_err();
         assert!(matches!(e, Error::TooLarge(_)), "{e}");
         assert!(e.to_string().contains("4194304"), "{e}");
     }
@@ -109,14 +114,17 @@ fn oversized_swarms_are_refused_before_allocating() {
 
 #[test]
 fn budgets_too_large_for_the_clock_mean_no_budget() {
-    let r = swarmik::robots::builtin("articulated3").unwrap();
+    let r = swarmik::model::builtin("articulated3").unwrap();
     let goal = Goal::from_fk(&r, &[0.1, 0.2, 0.3]).unwrap();
     for algorithm in ["hybrid", "lm", "mupso"] {
-        let mut cfg = SolverConfig::for_algorithm(algorithm).unwrap();
+        let mut cfg = config(algorithm);
         cfg.timeout_ms = Some(1e300);
         cfg.swarm.max_time_ms = Some(f64::MAX);
-        let rep = Solver::new(cfg).unwrap().solve(&r, &goal, 1).unwrap();
-        assert_ne!(rep.stop, "timeout", "{algorithm}");
+        let rep = Solver::new(cfg)
+            .unwrap()
+            .solve_seeded(&r, &goal, 1)
+            .unwrap();
+        assert_ne!(rep.stop, StopReason::Timeout, "{algorithm}");
     }
 }
 
@@ -125,7 +133,7 @@ fn budgets_too_large_for_the_clock_mean_no_budget() {
 /// rounded up to 1 ms would fail every try.
 #[test]
 fn a_tenth_of_a_millisecond_budget_is_not_a_millisecond() {
-    let r = swarmik::robots::builtin("dual_arm17").unwrap();
+    let r = swarmik::model::builtin("dual_arm17").unwrap();
     let far = Goal::full_pose(
         r.fk(&r.middle())
             .unwrap()
@@ -137,12 +145,12 @@ fn a_tenth_of_a_millisecond_budget_is_not_a_millisecond() {
             .collect(),
     );
     for algorithm in ["spso", "mupso", "hybrid"] {
-        let mut cfg = SolverConfig::for_algorithm(algorithm).unwrap();
+        let mut cfg = config(algorithm);
         cfg.timeout_ms = Some(0.1);
         let s = Solver::new(cfg).unwrap();
         let fastest = (0..5)
-            .map(|k| s.solve(&r, &far, k).unwrap())
-            .inspect(|rep| assert_eq!(rep.stop, "timeout", "{algorithm}: {rep:?}"))
+            .map(|k| s.solve_seeded(&r, &far, k).unwrap())
+            .inspect(|rep| assert_eq!(rep.stop, StopReason::Timeout, "{algorithm}: {rep:?}"))
             .map(|rep| rep.time_us)
             .fold(f64::INFINITY, f64::min);
         assert!(
@@ -182,9 +190,9 @@ fn chain_urdf(n: usize) -> String {
 fn a_deep_urdf_chain_imports() {
     // 20 000 links: a walk quadratic in the depth would take minutes here.
     let n = 20_000;
-    let r = swarmik::urdf::from_str(&chain_urdf(n), "l0", &["l20000"]).unwrap();
+    let r = swarmik::model::urdf::from_str(&chain_urdf(n), "l0", &["l20000"]).unwrap();
     assert_eq!(r.dof(), n);
-    let e = r.check_joints(&[0.0], false).unwrap_err();
+    let e = r.check_joints(&[0.0]).unwrap_err();
     assert!(e.to_string().len() < 200, "{e}");
 }
 
@@ -219,9 +227,9 @@ proptest! {
     #[test]
     fn random_bytes_as_a_urdf_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
         let text = String::from_utf8_lossy(&bytes);
-        let _ = swarmik::urdf::from_str(&text, "l0", &["l1"]);
+        let _ = swarmik::model::urdf::from_str(&text, "l0", &["l1"]);
         let wrapped = format!("<robot name=\"x\"><link name=\"l0\"/><link name=\"l1\"/>{text}</robot>");
-        let _ = swarmik::urdf::from_str(&wrapped, "l0", &["l1"]);
+        let _ = swarmik::model::urdf::from_str(&wrapped, "l0", &["l1"]);
     }
 
     #[test]
@@ -252,12 +260,12 @@ proptest! {
         if let Ok(t) = toml::from_str::<toml::Table>(&text) {
             if let Ok(c) = SolverConfig::from_overrides(t) {
                 if let Ok(s) = Solver::new(c) {
-                    let r = swarmik::robots::builtin("articulated3").unwrap();
+                    let r = swarmik::model::builtin("articulated3").unwrap();
                     let goal = Goal::from_fk(&r, &[0.1, 0.2, 0.3]).unwrap();
                     let mut quick = s.config().clone();
                     quick.timeout_ms = Some(5.0);
                     if let Ok(s) = Solver::new(quick) {
-                        let _ = s.solve(&r, &goal, 1);
+                        let _ = s.solve_seeded(&r, &goal, 1);
                     }
                 }
             }
