@@ -27,7 +27,8 @@ pub fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
 }
 
 /// Parses a joint vector: radians (or degrees with `degrees`) for revolute joints, robot
-/// length unit for prismatic ones; checks count, finiteness and (unless allowed) limits.
+/// length unit for prismatic ones; checks count, finiteness and limits. `allow_outside` is
+/// `Some(flag)` on commands with `--allow-outside-limits` (its value), `None` on the others.
 ///
 /// The values are the robot's joint variables, or (with locked joints) every listed joint,
 /// the locked ones at their locked values.
@@ -35,7 +36,7 @@ pub fn parse_joints(
     robot: &Robot,
     text: &str,
     degrees: bool,
-    allow_outside: bool,
+    allow_outside: Option<bool>,
 ) -> Result<Vec<f64>> {
     let q = parse_list(text, "--joints")?;
     joints_from_values(robot, q, degrees, allow_outside)
@@ -46,29 +47,28 @@ pub fn joints_from_values(
     robot: &Robot,
     mut q: Vec<f64>,
     degrees: bool,
-    allow_outside: bool,
+    allow_outside: Option<bool>,
 ) -> Result<Vec<f64>> {
     let map = robot.joint_map();
     let listed = map.listed();
-    let names = |js: Vec<&str>| js.join(", ");
     let as_listed = map.has_locked() && q.len() == listed.len();
     if q.len() != robot.dof() && !as_listed {
+        let names: Vec<&str> = robot.joints().iter().map(|j| j.name.as_str()).collect();
         bail!(
             "robot `{}` has {} joints ({}), but {} values were given{}",
             robot.name(),
             robot.dof(),
-            names(robot.joints().iter().map(|j| j.name.as_str()).collect()),
+            crate::output::short_list(&names),
             q.len(),
             if map.has_locked() {
+                let listed_names: Vec<&str> = listed
+                    .iter()
+                    .map(|&i| map.joints()[i].joint.name.as_str())
+                    .collect();
                 format!(
                     " (or give all {} listed joints: {})",
                     listed.len(),
-                    names(
-                        listed
-                            .iter()
-                            .map(|&i| map.joints()[i].joint.name.as_str())
-                            .collect()
-                    )
+                    crate::output::short_list(&listed_names)
                 )
             } else {
                 String::new()
@@ -90,13 +90,13 @@ pub fn joints_from_values(
     if as_listed {
         q = map.variables_from_listed(&q)?;
     }
-    let checked = if allow_outside {
+    let checked = if allow_outside == Some(true) {
         robot.check_joints_ignoring_limits(&q)
     } else {
         robot.check_joints(&q)
     };
     checked.map_err(|e| {
-        if matches!(e, swarmik::Error::OutsideLimits { .. }) {
+        if matches!(e, swarmik::Error::OutsideLimits { .. }) && allow_outside.is_some() {
             anyhow::anyhow!("{e} (pass --allow-outside-limits to evaluate it anyway)")
         } else {
             e.into()

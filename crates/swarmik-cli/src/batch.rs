@@ -41,18 +41,23 @@ struct Done {
     all_ok: bool,
 }
 
-fn read_chunks(path: &Path, tx: SyncSender<Lines>) -> Result<()> {
-    let file =
-        std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+/// Reads the chunks; returns the number of targets (non-empty lines) read.
+fn read_chunks(path: &Path, tx: SyncSender<Lines>) -> Result<usize> {
+    let input = crate::cmd_solve::open_input(path)?;
+    let name = crate::cmd_solve::input_name(path);
     let mut chunk = Vec::with_capacity(CHUNK);
-    for (i, l) in std::io::BufReader::new(file).lines().enumerate() {
-        let l = l.with_context(|| format!("{}: cannot read line {}", path.display(), i + 1))?;
+    let mut count = 0usize;
+    for (i, l) in input.lines().enumerate() {
+        let l = l.with_context(|| format!("{name}: cannot read line {}", i + 1))?;
+        if !l.trim().is_empty() {
+            count += 1;
+        }
         if !l.trim().is_empty() {
             chunk.push((i + 1, l));
         }
         if chunk.len() == CHUNK {
             if tx.send(std::mem::take(&mut chunk)).is_err() {
-                return Ok(()); // the consumer stopped (its error is reported there)
+                return Ok(count); // the consumer stopped (its error is reported there)
             }
             chunk.reserve(CHUNK);
         }
@@ -60,19 +65,21 @@ fn read_chunks(path: &Path, tx: SyncSender<Lines>) -> Result<()> {
     if !chunk.is_empty() {
         let _ = tx.send(chunk);
     }
-    Ok(())
+    Ok(count)
 }
 
 fn write_chunks(path: &Path, rx: Receiver<Done>) -> Result<()> {
+    let name = crate::cmd_solve::input_name(path);
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
+    let failed = |e: std::io::Error| anyhow::Error::new(crate::output::OutputError(e));
     for d in rx {
-        out.write_all(d.text.as_bytes())?;
+        out.write_all(d.text.as_bytes()).map_err(failed)?;
         for (n, e) in &d.errors {
-            eprintln!("error: {}: line {n}: {e}", path.display());
+            crate::output::warn(format_args!("error: {name}: line {n}: {e}"));
         }
     }
-    out.flush()?;
+    out.flush().map_err(failed)?;
     Ok(())
 }
 
@@ -136,7 +143,8 @@ fn solve_chunk(
 }
 
 /// Solves every target of the JSON-lines file `path`, one JSON result line per target in input
-/// order. Exit code 0 when all are solved, 2 when some are not, 1 when some lines are invalid.
+/// order (`-` reads standard input). Exit code 0 when all are solved, 3 when some are not, 1
+/// when some lines are invalid; a file without a target is an error.
 pub fn solve_file(
     robot: &swarmik::Robot,
     solver: &Solver,
@@ -169,14 +177,22 @@ pub fn solve_file(
         let read = reader
             .join()
             .map_err(|_| anyhow::anyhow!("the reader thread panicked"))?;
-        read.and(written)
+        written?;
+        let count = read?;
+        if count == 0 {
+            anyhow::bail!(
+                "{} holds no targets (one JSON object per line)",
+                crate::cmd_solve::input_name(path)
+            );
+        }
+        Ok(())
     })?;
     bar.finish_and_clear();
-    Ok(if errors > 0 {
-        ExitCode::from(1)
+    Ok(crate::output::exit(if errors > 0 {
+        crate::output::EXIT_ERROR
     } else if all_ok {
-        ExitCode::SUCCESS
+        crate::output::EXIT_OK
     } else {
-        ExitCode::from(2)
-    })
+        crate::output::EXIT_NOT_SOLVED
+    }))
 }

@@ -49,11 +49,11 @@ pub fn run(a: RobotsArgs) -> Result<ExitCode> {
     }
     if a.json {
         let v: Vec<_> = all.iter().map(robot_json).collect();
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        crate::outln!("{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(ExitCode::SUCCESS);
     }
     for r in &all {
-        print_robot(r);
+        print_robot(r)?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -108,16 +108,16 @@ fn robot_json(r: &Robot) -> Value {
     v
 }
 
-fn print_robot(r: &Robot) {
+fn print_robot(r: &Robot) -> Result<()> {
     let ees: Vec<&str> = r.end_effectors().iter().map(|e| e.name.as_str()).collect();
-    println!(
+    crate::outln!(
         "{}  ({} DOF, unit {}, end-effectors: {})",
         r.name(),
         r.dof(),
         r.unit(),
         ees.join(", ")
-    );
-    println!("    family: {}", family_text(r));
+    )?;
+    crate::outln!("    family: {}", family_text(r))?;
     let range = |kind: JointKind, lo: f64, hi: f64| match kind {
         JointKind::Revolute => format!("[{:>8.2}, {:>8.2}] deg", lo.to_degrees(), hi.to_degrees()),
         JointKind::Prismatic => format!("[{lo:>8.2}, {hi:>8.2}] {}", r.unit()),
@@ -137,29 +137,30 @@ fn print_robot(r: &Robot) {
         match m.role {
             JointRole::Variable(i) => {
                 let j = &r.joints()[i];
-                println!(
+                crate::outln!(
                     "    {name:<w$} {kind:<9} {}",
                     range(j.kind, j.lower, j.upper)
-                );
+                )?;
             }
             JointRole::Mimic {
                 leader,
                 multiplier,
                 offset,
-            } => println!(
+            } => crate::outln!(
                 "    {name:<w$} {kind:<9} {}  mimic: {multiplier} · {} + {offset}",
                 range(m.joint.kind, m.joint.lower, m.joint.upper),
                 map.joints()[leader].joint.name
-            ),
-            JointRole::Locked(x) => println!(
+            )?,
+            JointRole::Locked(x) => crate::outln!(
                 "    {name:<w$} {kind:<9} locked at {}",
                 match m.joint.kind {
                     JointKind::Revolute => format!("{:.4} deg", x.to_degrees()),
                     JointKind::Prismatic => format!("{x} {}", r.unit()),
                 }
-            ),
+            )?,
         }
     }
+    Ok(())
 }
 
 /// The kinematic family of a robot for the listing (`docs/analytic.md`).

@@ -5,6 +5,7 @@ use crate::targets::goal_from_json;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde_json::{json, Value};
+use std::io::{BufRead, Read};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use swarmik::goal::Goal;
@@ -18,13 +19,14 @@ pub struct SolveArgs {
     /// Target = FK of these joints (flat order; radians, or degrees with --degrees).
     #[arg(long, allow_hyphen_values = true, group = "target_src")]
     target_joints: Option<String>,
-    /// A JSON target file: {"poses": [4×4, ...]} or {"joints": [...]}.
+    /// A JSON target file: {"poses": [4×4, ...]} or {"joints": [...]}; `-` reads standard input.
     #[arg(long, group = "target_src")]
     target: Option<PathBuf>,
-    /// A JSON-lines file of targets; one JSON result line per target, in input order.
+    /// A JSON-lines file of targets (`-`: standard input), read and solved in batches; one JSON
+    /// result line per target, in input order.
     #[arg(long, group = "target_src")]
     targets: Option<PathBuf>,
-    /// --target-joints are in degrees (revolute joints).
+    /// --target-joints and --near are in degrees (revolute joints).
     #[arg(long)]
     degrees: bool,
     #[command(flatten)]
@@ -47,10 +49,10 @@ pub struct SolverArgs {
     pub algorithm: Option<String>,
     /// Swarm size.
     #[arg(long)]
-    pub swarm: Option<usize>,
+    pub swarm: Option<u64>,
     /// Maximum swarm iterations T.
     #[arg(long)]
-    pub iterations: Option<usize>,
+    pub iterations: Option<u64>,
     /// Random seed (results are bit-identical for the same seed).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -69,17 +71,19 @@ pub struct SolverArgs {
     /// Wall-time budget per solve, in milliseconds.
     #[arg(long)]
     pub timeout_ms: Option<f64>,
-    /// Return up to K distinct solutions (a number, or `all`).
+    /// Return up to K distinct solutions (a number of at least 1, or `all`).
     #[arg(long)]
     pub solutions: Option<String>,
-    /// Prefer the solution closest to these joints (flat order, radians / robot unit).
+    /// Prefer the solution closest to these joints (flat order, radians, or degrees with
+    /// --degrees, / robot unit).
     #[arg(long, allow_hyphen_values = true)]
     pub near: Option<String>,
 }
 
 impl SolverArgs {
-    /// Builds the solver configuration: defaults, then the config file, then `--set`, then flags.
-    pub fn config(&self, robot: &swarmik::Robot) -> Result<SolverConfig> {
+    /// Builds the solver configuration: defaults, then the config file, then `--set`, then flags
+    /// (`degrees`: `--near` is in degrees for revolute joints).
+    pub fn config(&self, robot: &swarmik::Robot, degrees: bool) -> Result<SolverConfig> {
         let mut overrides = toml::Table::new();
         if let Some(path) = &self.config {
             let text = std::fs::read_to_string(path)
@@ -96,11 +100,13 @@ impl SolverArgs {
             ("algorithm", self.algorithm.clone().map(toml::Value::String)),
             (
                 "swarm.swarm_size",
-                self.swarm.map(|n| toml::Value::Integer(n as i64)),
+                self.swarm.map(|n| integer("--swarm", n)).transpose()?,
             ),
             (
                 "swarm.iterations",
-                self.iterations.map(|n| toml::Value::Integer(n as i64)),
+                self.iterations
+                    .map(|n| integer("--iterations", n))
+                    .transpose()?,
             ),
             (
                 "tolerances.position_m",
@@ -120,21 +126,23 @@ impl SolverArgs {
         let flag =
             |t: &mut toml::Table, k: &str, v: toml::Value| swarmik::ik::solve::set_path(t, k, v);
         if let Some(s) = &self.solutions {
-            let k: i64 = if s == "all" {
-                0
+            let v = if s == "all" {
+                toml::Value::String("all".into())
             } else {
-                let k: i64 = s
+                let k: i128 = s
                     .parse()
                     .with_context(|| format!("--solutions `{s}`: expected a number or `all`"))?;
                 if k < 1 {
                     bail!("--solutions must be at least 1 (or `all`), got {k}");
                 }
-                k
+                let k = i64::try_from(k)
+                    .map_err(|_| anyhow::anyhow!("--solutions {k} is too large"))?;
+                toml::Value::Integer(k)
             };
-            flag(&mut overrides, "solutions", toml::Value::Integer(k))?;
+            flag(&mut overrides, "solutions", v)?;
         }
         if let Some(n) = &self.near {
-            let q = parse_joints(robot, n, false, false).context("--near")?;
+            let q = parse_joints(robot, n, degrees, None).context("--near")?;
             flag(
                 &mut overrides,
                 "near",
@@ -143,6 +151,13 @@ impl SolverArgs {
         }
         Ok(SolverConfig::from_overrides(overrides)?)
     }
+}
+
+/// A count flag as a TOML integer, refusing what TOML cannot hold (above 2⁶³ − 1).
+fn integer(flag: &str, n: u64) -> Result<toml::Value> {
+    i64::try_from(n)
+        .map(toml::Value::Integer)
+        .map_err(|_| anyhow::anyhow!("{flag} {n} is too large"))
 }
 
 /// Splits `KEY=VALUE`; the value is read as a TOML value (number, boolean, array, ...) or,
@@ -186,10 +201,28 @@ pub fn report_json(robot: &swarmik::Robot, r: &SolveReport) -> Value {
     v
 }
 
+/// Opens `path` for reading; `-` is standard input.
+pub fn open_input(path: &std::path::Path) -> Result<Box<dyn BufRead>> {
+    if path.as_os_str() == "-" {
+        return Ok(Box::new(std::io::stdin().lock()));
+    }
+    let f = std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(Box::new(std::io::BufReader::new(f)))
+}
+
+/// The name of an input in messages (`standard input` for `-`).
+pub fn input_name(path: &std::path::Path) -> String {
+    if path.as_os_str() == "-" {
+        "standard input".into()
+    } else {
+        path.display().to_string()
+    }
+}
+
 /// Solves one target or a file of targets.
 pub fn run(a: SolveArgs) -> Result<ExitCode> {
     let robot = load_robot_with(&a.robot)?;
-    let cfg = a.solver.config(&robot)?;
+    let cfg = a.solver.config(&robot, a.degrees)?;
     let solver = Solver::new(cfg)?;
     if let Some(path) = &a.targets {
         if let Some(n) = a.threads {
@@ -204,14 +237,16 @@ pub fn run(a: SolveArgs) -> Result<ExitCode> {
         return crate::batch::solve_file(&robot, &solver, path, a.solver.seed);
     }
     let goal: Goal = if let Some(j) = &a.target_joints {
-        let q = parse_joints(&robot, j, a.degrees, false).context("--target-joints")?;
+        let q = parse_joints(&robot, j, a.degrees, None).context("--target-joints")?;
         Goal::from_fk(&robot, &q)?
     } else if let Some(p) = &a.target {
-        let text =
-            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+        let mut text = String::new();
+        open_input(p)?
+            .read_to_string(&mut text)
+            .with_context(|| format!("cannot read {}", input_name(p)))?;
         let v: Value = serde_json::from_str(&text)
-            .with_context(|| format!("{} is not valid JSON", p.display()))?;
-        goal_from_json(&robot, &v).with_context(|| format!("target in {}", p.display()))?
+            .with_context(|| format!("{} is not valid JSON", input_name(p)))?;
+        goal_from_json(&robot, &v).with_context(|| format!("target in {}", input_name(p)))?
     } else {
         match robot.ideal_joints() {
             Some(q) => Goal::from_fk(&robot, q)?,
@@ -222,31 +257,33 @@ pub fn run(a: SolveArgs) -> Result<ExitCode> {
     };
     let r = solver.solve_seeded(&robot, &goal, a.solver.seed)?;
     if a.json {
-        println!("{}", serde_json::to_string(&report_json(&robot, &r))?);
+        crate::outln!("{}", serde_json::to_string(&report_json(&robot, &r))?)?;
     } else {
-        print_human(&robot, &r);
+        print_human(&robot, &r)?;
     }
-    Ok(if r.success {
-        ExitCode::SUCCESS
+    Ok(crate::output::exit(if r.success {
+        crate::output::EXIT_OK
     } else {
-        ExitCode::from(2)
-    })
+        crate::output::EXIT_NOT_SOLVED
+    }))
 }
 
-fn print_human(robot: &swarmik::Robot, r: &SolveReport) {
-    println!(
-        "robot {} ({} DOF, lengths in {}), algorithm {}",
-        robot.name(),
-        robot.dof(),
-        robot.unit(),
-        r.algorithm
-    );
-    if !r.method.is_empty() {
-        println!("method: {}", r.method);
+/// A duration in µs, ms or s, whichever reads best.
+pub fn format_time_us(us: f64) -> String {
+    if us < 1e3 {
+        format!("{us:.1} µs")
+    } else if us < 1e6 {
+        format!("{:.2} ms", us * 1e-3)
+    } else {
+        format!("{:.2} s", us * 1e-6)
     }
-    println!("success: {}   stop: {}", r.success, r.stop);
+}
+
+/// A joint vector with units: degrees for revolute joints, the robot's unit for prismatic ones.
+/// Every listed joint (locked ones at their values, mimic followers left out).
+fn joints_text(robot: &swarmik::Robot, q: &[f64]) -> String {
     let map = robot.joint_map();
-    let js: Vec<String> = listed_joints(robot, &r.joints)
+    listed_joints(robot, q)
         .iter()
         .zip(map.listed().into_iter().map(|i| &map.joints()[i].joint))
         .map(|(v, j)| match j.kind {
@@ -257,31 +294,49 @@ fn print_human(robot: &swarmik::Robot, r: &SolveReport) {
                 format!("{}={:.6}{}", j.name, v, robot.unit())
             }
         })
-        .collect();
-    println!("joints: {}", js.join(" "));
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn print_human(robot: &swarmik::Robot, r: &SolveReport) -> Result<()> {
+    crate::outln!(
+        "robot {} ({} DOF, lengths in {}), algorithm {}",
+        robot.name(),
+        robot.dof(),
+        robot.unit(),
+        r.algorithm
+    )?;
+    if !r.method.is_empty() {
+        crate::outln!("method: {}", r.method)?;
+    }
+    crate::outln!("success: {}   stop: {}", r.success, r.stop)?;
+    crate::outln!("joints: {}", joints_text(robot, &r.joints))?;
     for (k, e) in robot.end_effectors().iter().enumerate() {
-        println!(
+        crate::outln!(
             "  {}: position error {:.3e} {}, orientation error {:.3e} rad",
             e.name,
             r.position_error[k],
             robot.unit(),
             r.orientation_error[k]
-        );
+        )?;
     }
-    println!(
-        "iterations {} (last improvement {}), evaluations {}, time {:.1} µs",
-        r.iterations, r.last_improvement, r.evaluations, r.time_us
-    );
+    crate::outln!(
+        "swarm iterations {} (last improvement {}), LM iterations {}, evaluations {}, time {}",
+        r.iterations,
+        r.last_improvement,
+        r.refine_iterations,
+        r.evaluations,
+        format_time_us(r.time_us)
+    )?;
     if r.solutions.len() > 1 {
-        println!("{} distinct solutions:", r.solutions.len());
+        crate::outln!(
+            "{} distinct solutions (revolute joints in degrees, prismatic in {}):",
+            r.solutions.len(),
+            robot.unit()
+        )?;
         for s in &r.solutions {
-            println!(
-                "  {:?}",
-                listed_joints(robot, &s.joints)
-                    .iter()
-                    .map(|v| (v * 1e6).round() / 1e6)
-                    .collect::<Vec<_>>()
-            );
+            crate::outln!("  {}", joints_text(robot, &s.joints))?;
         }
     }
+    Ok(())
 }

@@ -14,7 +14,7 @@ pub struct RefineConfig {
     /// Weight λ of the orientation rows (robot length unit per rad); `None` = a quarter of the
     /// robot's [`Robot::reach`], a lever arm of the robot's size, so that rotation and
     /// translation errors weigh alike while the search is far from a solution (or, for a robot
-    /// without lengths, position tolerance / orientation tolerance).
+    /// without lengths, one robot unit per radian).
     pub orientation_weight: Option<f64>,
     /// Initial damping μ₀ (dimensionless: relative to the Marquardt scaling `D`).
     pub initial_damping: f64,
@@ -143,10 +143,12 @@ impl ValidRefineConfig {
     pub fn orientation_weight(&self, robot: &Robot) -> f64 {
         self.cfg.orientation_weight.unwrap_or_else(|| {
             let r = robot.reach();
-            if r.is_finite() && r > 0.0 {
+            if r.is_finite() && r > f64::MIN_POSITIVE {
                 0.25 * r
             } else {
-                self.position_tolerance(robot) / self.tolerances.orientation_rad
+                // No lengths at all (a wrist, a gimbal): only the orientation rows carry
+                // information, and one robot unit per radian weighs them as the position rows.
+                1.0
             }
         })
     }

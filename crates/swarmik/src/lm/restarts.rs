@@ -125,7 +125,7 @@ pub fn solve_lm_with(
     if let Some(q0) = q0 {
         robot.check_joints_ignoring_limits(q0)?;
     }
-    let deadline = budget.time_limit.map(|t| start + t);
+    let deadline = budget.time_limit.and_then(|t| start.checked_add(t));
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut q = q0.map_or_else(|| robot.middle(), <[f64]>::to_vec);
     let mut best: Option<(Vec<f64>, RefineOutcome)> = None;
