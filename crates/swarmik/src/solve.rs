@@ -6,6 +6,9 @@
 //!   is polished by LM every few iterations (memetic), until a verified solution, the time
 //!   budget or the round budget; see `docs/solve.md` for the measurements behind the split.
 //! * `lm` — LM with seeded random restarts.
+//! * `robust-swarm` — swarmik's own robust swarm ([`crate::pso::robust`]): gradient-free,
+//!   restarts with a doubling swarm and a covariance sampling phase.
+//! * `cma-es` — IPOP-CMA-ES ([`crate::pso::cmaes`]), the gradient-free peer.
 //! * any swarm preset (`spso`, `pso1`..`pso13`, `mupso`, ...) — the paper's algorithms,
 //!   unchanged: a pure swarm, no gradient step.
 //!
@@ -16,15 +19,15 @@ use crate::goal::Goal;
 use crate::kinematics::Robot;
 use crate::objective::{PoseObjective, PoseWorkspace, Tolerances, DEFAULT_LAMBDA_M_PER_RAD};
 use crate::pso::{
-    preset_names, NoObserver, NoPolish, Objective, Observer, Polish, StopReason, Swarm,
-    SwarmConfig, SwarmOutcome,
+    preset_names, Cmaes, CmaesConfig, NoObserver, NoPolish, Objective, Observer, Polish,
+    RobustConfig, RobustSwarm, StopReason, Swarm, SwarmConfig, SwarmOutcome,
 };
 use crate::refine::{refine_checked, RefineConfig, RefineWorkspace, ValidRefineConfig};
 use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
 
 /// Names of the non-swarm algorithms.
-pub const SOLVER_ALGORITHMS: [&str; 2] = ["hybrid", "lm"];
+pub const SOLVER_ALGORITHMS: [&str; 4] = ["hybrid", "lm", "robust-swarm", "cma-es"];
 
 /// Every valid `algorithm` value.
 pub fn algorithm_names() -> Vec<String> {
@@ -43,6 +46,9 @@ pub struct HybridConfig {
     pub max_attempts: usize,
     /// LM starts per round (the first round's first start is the start point).
     pub lm_attempts: usize,
+    /// Rounds whose LM restarts failed that then run the robust swarm (its best polished by
+    /// LM); after these the best pose found is reported (`searched_globally`).
+    pub global_rounds: usize,
 }
 
 impl Default for HybridConfig {
@@ -51,6 +57,7 @@ impl Default for HybridConfig {
             polish_every: 10,
             max_attempts: 100,
             lm_attempts: 200,
+            global_rounds: 1,
         }
     }
 }
@@ -68,6 +75,12 @@ pub struct SolverConfig {
     pub refine: RefineConfig,
     /// The hybrid's constants.
     pub hybrid: HybridConfig,
+    /// The robust swarm (for `robust-swarm` and the hybrid's global search).
+    #[serde(default)]
+    pub robust: RobustConfig,
+    /// IPOP-CMA-ES (for `cma-es`).
+    #[serde(default)]
+    pub cmaes: CmaesConfig,
     /// Random restarts of `lm`.
     pub lm_restarts: usize,
     /// Orientation weight λ of the swarm's fitness, metres per radian.
@@ -93,7 +106,7 @@ impl SolverConfig {
                 iterations: 30,
                 ..SwarmConfig::default()
             },
-            "lm" => SwarmConfig::default(),
+            "lm" | "robust-swarm" | "cma-es" => SwarmConfig::default(),
             other => SwarmConfig::default().with_preset(other).map_err(|_| {
                 Error::InvalidConfig(format!(
                     "unknown algorithm `{algorithm}`; valid names are: {}",
@@ -106,6 +119,8 @@ impl SolverConfig {
             swarm,
             refine: RefineConfig::default(),
             hybrid: HybridConfig::default(),
+            robust: RobustConfig::default(),
+            cmaes: CmaesConfig::default(),
             lm_restarts: 200,
             lambda_m_per_rad: DEFAULT_LAMBDA_M_PER_RAD,
             tolerances: Tolerances::default(),
@@ -217,6 +232,10 @@ pub struct SolveReport {
     pub algorithm: String,
     /// The seed.
     pub seed: u64,
+    /// The pose reported was searched for globally (the hybrid's robust swarm ran because LM
+    /// restarts did not succeed): for an unreachable target, the closest pose found.
+    #[serde(default)]
+    pub searched_globally: bool,
     /// Distinct solutions when more than one was asked for (sorted; see `docs/solve.md`).
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub solutions: Vec<Solution>,
@@ -247,6 +266,8 @@ impl Solver {
             )));
         }
         cfg.swarm.check()?;
+        cfg.robust.check()?;
+        cfg.cmaes.check()?;
         cfg.tolerances.check()?;
         if let Some(t) = cfg.timeout_ms {
             if !(t.is_finite() && t > 0.0) {
@@ -315,6 +336,13 @@ impl Solver {
         let mut rep = match self.cfg.algorithm.as_str() {
             "hybrid" => self.hybrid(&obj, &mut ws, seed, start)?,
             "lm" => self.lm(&obj, &mut ws, seed, start)?,
+            "robust-swarm" | "cma-es" => {
+                let out = self.global(&obj, &mut ws, seed, start)?;
+                let mut rep = self.report_from(&obj, &mut ws, &out.best, seed);
+                absorb(&mut rep, &out);
+                rep.stop = stop_name(out.stop);
+                rep
+            }
             _ => {
                 let mut sc = self.cfg.swarm.clone();
                 if let Some(d) = self.deadline(start) {
@@ -356,7 +384,28 @@ impl Solver {
             stop: String::new(),
             algorithm: self.cfg.algorithm.clone(),
             seed,
+            searched_globally: false,
             solutions: Vec::new(),
+        }
+    }
+
+    /// One run of the robust swarm (`cma-es`: of IPOP-CMA-ES) within the time budget.
+    fn global(
+        &self,
+        obj: &PoseObjective<'_>,
+        ws: &mut PoseWorkspace,
+        seed: u64,
+        start: Instant,
+    ) -> Result<SwarmOutcome> {
+        let ms = self.deadline(start).map(remaining_ms);
+        if self.cfg.algorithm == "cma-es" {
+            let mut c = self.cfg.cmaes.clone();
+            c.max_time_ms = ms.or(c.max_time_ms);
+            Cmaes::new(c)?.run_with_workspace(obj, ws, seed)
+        } else {
+            let mut c = self.cfg.robust.clone();
+            c.max_time_ms = ms.or(c.max_time_ms);
+            RobustSwarm::new(c)?.run_with_workspace(obj, ws, seed)
         }
     }
 
@@ -416,6 +465,7 @@ impl Solver {
         let mut best: Option<(f64, SolveReport)> = None;
         let (mut iterations, mut evaluations, mut last_improvement) = (0usize, 0u64, 0usize);
         let mut stop = "attempts_exhausted";
+        let mut searched_globally = false;
         for round in 0..h.max_attempts {
             if deadline.is_some_and(|d| Instant::now() >= d) {
                 stop = "timeout";
@@ -450,32 +500,46 @@ impl Solver {
                 stop = "goal_reached";
                 break;
             }
-            // (b) A short memetic swarm: its global best is polished by LM every few
-            // iterations, so LM starts from the swarm's best basin rather than a random point.
-            let mut sc = self.cfg.swarm.clone();
-            if let Some(d) = deadline {
-                sc.max_time_ms = Some(remaining_ms(d));
+            // (b) LM restarts failed: the robust swarm searches globally, its best is polished
+            // by LM (kept only if that lowers the fitness).
+            if round >= h.global_rounds {
+                continue;
             }
-            let swarm = Swarm::new(sc.check()?);
-            let out = swarm.run_with_workspace(
+            let mut rc2 = self.cfg.robust.clone();
+            rc2.max_time_ms = deadline.map(remaining_ms).or(rc2.max_time_ms);
+            let out = RobustSwarm::new(rc2)?.run_with_workspace(
                 obj,
                 ws,
                 crate::seed::derive(seed, 2 * round as u64 + 1),
-                &mut NoObserver,
-                &mut polish,
             )?;
             iterations += out.iterations;
             evaluations += out.evaluations;
             last_improvement = out.last_improvement;
-            let cand = self.report_from(obj, ws, &out.best, seed);
+            searched_globally = true;
+            let mut q = out.best.clone();
+            let mut fq = out.best_fitness;
+            if polish.run(&mut q).is_ok() {
+                let fp = fitness(obj, ws, &q);
+                if fp < fq || obj.report(ws, &q).success {
+                    fq = fp;
+                } else {
+                    q.copy_from_slice(&out.best);
+                }
+            } else {
+                q.copy_from_slice(&out.best);
+            }
+            let cand = self.report_from(obj, ws, &q, seed);
             if best
                 .as_ref()
-                .is_none_or(|(bf, b)| (cand.success && !b.success) || out.best_fitness < *bf)
+                .is_none_or(|(bf, b)| (cand.success && !b.success) || fq < *bf)
             {
-                best = Some((out.best_fitness, cand));
+                best = Some((fq, cand));
             }
             if best.as_ref().is_some_and(|(_, b)| b.success) {
                 stop = "goal_reached";
+                break;
+            }
+            if round + 1 >= h.global_rounds {
                 break;
             }
         }
@@ -491,6 +555,7 @@ impl Solver {
         rep.last_improvement = last_improvement;
         rep.refine_iterations = polish.iterations;
         rep.evaluations = evaluations + polish.iterations as u64;
+        rep.searched_globally = searched_globally;
         Ok(rep)
     }
 

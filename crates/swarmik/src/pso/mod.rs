@@ -18,20 +18,24 @@
 //! # Ok::<(), swarmik::Error>(())
 //! ```
 
+pub mod cmaes;
 pub mod config;
 pub mod mutation;
 pub mod objective;
 pub mod observer;
 pub mod polish;
+pub mod robust;
 pub mod schedule;
 pub mod swarm;
 mod words;
 
+pub use cmaes::{Cmaes, CmaesConfig};
 pub use config::{BoundaryMode, SwarmConfig, ValidSwarmConfig};
 pub use mutation::{MutationConfig, StagnationDetector};
 pub use objective::{FnObjective, Objective};
 pub use observer::{CurveRecorder, IterationState, NoObserver, Observer};
 pub use polish::{NoPolish, Polish};
+pub use robust::{RobustConfig, RobustSwarm};
 pub use schedule::{
     constriction_factor, preset, preset_names, preset_with_range, CoefficientLaw, InertiaLaw,
     MldiwVariant, Preset, Schedule,
