@@ -15,7 +15,8 @@ use swarmik_experiments::{
 #[derive(Args)]
 pub struct ExperimentArgs {
     /// sweep-c (Tables 7–10), sweep-w (11–14), adaptive (15–16), mutation (17), identify (18),
-    /// paper (all), merge (combine folders), or report (rebuild tables and plots of --out).
+    /// paper (all), robust (the robust swarm beside the paper's swarms and CMA-ES), merge
+    /// (combine folders), or report (rebuild tables and plots of --out).
     name: String,
     /// For `merge`: the folders to combine (the result goes to --out).
     dirs: Vec<PathBuf>,
@@ -64,6 +65,71 @@ pub struct ExperimentArgs {
     /// The paper's averaging rule: failed runs that escaped stagnation count as 5.5.
     #[arg(long)]
     escaped_as_5_5: bool,
+    /// robust: random reachable targets per robot (0 skips that part).
+    #[arg(long, default_value_t = 200)]
+    target_count: usize,
+    /// robust: targets just outside the workspace per paper robot (0 skips that part).
+    #[arg(long, default_value_t = 10)]
+    outside_count: usize,
+    /// robust: seeded LM restarts behind each outside target's reference error.
+    #[arg(long, default_value_t = 1000)]
+    lm_restarts: usize,
+    /// robust: a further robot for the random targets, FILE.urdf:BASE:TIP (repeatable).
+    #[arg(long)]
+    urdf: Vec<String>,
+}
+
+fn run_robust(a: &ExperimentArgs) -> Result<ExitCode> {
+    let robots: Vec<String> = match &a.robots {
+        Some(r) => r
+            .split(',')
+            .map(|s| s.trim().to_string())
+            .filter(|s| !s.is_empty())
+            .collect(),
+        None => swarmik_experiments::PAPER_ROBOTS
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+    };
+    for r in &robots {
+        swarmik::robots::builtin(r)?;
+    }
+    let mut extra = Vec::new();
+    for u in &a.urdf {
+        let parts: Vec<&str> = u.split(':').collect();
+        let [path, base, tip] = parts[..] else {
+            bail!("--urdf takes FILE.urdf:BASE:TIP, got `{u}`");
+        };
+        let robot = swarmik::urdf::from_file(path, base, &[tip])
+            .with_context(|| format!("loading {path}"))?;
+        let label = std::path::Path::new(path)
+            .file_stem()
+            .map_or(path.to_string(), |s| s.to_string_lossy().into_owned());
+        extra.push((label, robot));
+    }
+    let o = swarmik_experiments::robust::RobustOptions {
+        runs: a.runs.unwrap_or(30),
+        iterations: a.iterations.unwrap_or(3000),
+        swarm: a.swarm.unwrap_or(40),
+        random_targets: a.target_count,
+        outside_targets: a.outside_count,
+        lm_restarts: a.lm_restarts,
+        robots,
+        extra,
+        seed: a.seed.unwrap_or(2020),
+    };
+    if o.runs == 0 || o.iterations == 0 || o.swarm == 0 || o.lm_restarts == 0 {
+        bail!("--runs, --iterations, --swarm and --lm-restarts must be at least 1");
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.unwrap_or(0))
+        .build()?;
+    let md = pool
+        .install(|| swarmik_experiments::robust::run_robust(&o, &a.out))
+        .map_err(anyhow::Error::msg)?;
+    print!("{md}");
+    println!("written: {}", a.out.join("robust.md").display());
+    Ok(ExitCode::SUCCESS)
 }
 
 struct Bar(ProgressBar);
@@ -122,6 +188,7 @@ pub fn run(a: ExperimentArgs) -> Result<ExitCode> {
             print_report(&swarmik_experiments::report(&a.out, &report_options(&a))?);
             return Ok(ExitCode::SUCCESS);
         }
+        "robust" => return run_robust(&a),
         "report" => {
             print_report(&swarmik_experiments::report(&a.out, &report_options(&a))?);
             return Ok(ExitCode::SUCCESS);

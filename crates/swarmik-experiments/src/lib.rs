@@ -26,6 +26,7 @@ pub mod paper;
 pub mod plots;
 pub mod record;
 pub mod report;
+pub mod robust;
 pub mod runner;
 pub mod seed;
 pub mod stats;

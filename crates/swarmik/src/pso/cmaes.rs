@@ -165,6 +165,7 @@ pub(crate) struct CmaCore {
     yw: Vec<f64>,
     zw: Vec<f64>,
     order: Vec<usize>,
+    repaired: Vec<bool>,
     history: Vec<f64>,
     hist_len: usize,
     hist_pos: usize,
@@ -202,6 +203,7 @@ impl CmaCore {
             yw: vec![0.0; d],
             zw: vec![0.0; d],
             order: Vec::with_capacity(max_lambda),
+            repaired: vec![false; max_lambda],
             history: vec![0.0; 10 + 30 * d + 1],
             hist_len: 1,
             hist_pos: 0,
@@ -308,13 +310,18 @@ impl CmaCore {
             for zj in z.iter_mut() {
                 *zj = rng.sample(StandardNormal);
             }
+            let mut repaired = false;
             for i in 0..d {
                 let mut s = 0.0;
                 for (aij, zj) in self.a[i * d..i * d + i + 1].iter().zip(z.iter()) {
                     s += aij * zj;
                 }
-                self.u[k * d + i] = mirror_unit(self.mean[i] + self.sigma * s);
+                let v = self.mean[i] + self.sigma * s;
+                let m = mirror_unit(v);
+                repaired |= m != v;
+                self.u[k * d + i] = m;
             }
+            self.repaired[k] = repaired;
         }
     }
 
@@ -326,10 +333,14 @@ impl CmaCore {
         self.order.extend(0..lambda);
         self.order
             .sort_unstable_by(|&i, &j| fit[i].total_cmp(&fit[j]).then(i.cmp(&j)));
-        // y = (u − m)/σ of the repaired samples, z = A⁻¹y (forward substitution).
+        // y = (u − m)/σ of the samples; for a repaired one also z = A⁻¹y (forward
+        // substitution; an unrepaired sample keeps the z it was drawn from).
         for k in 0..lambda {
             for i in 0..d {
                 self.y[k * d + i] = (self.u[k * d + i] - self.mean[i]) / self.sigma;
+            }
+            if !self.repaired[k] {
+                continue;
             }
             for i in 0..d {
                 let mut s = self.y[k * d + i];
@@ -365,17 +376,29 @@ impl CmaCore {
             self.pc[i] = (1.0 - self.cc) * self.pc[i] + hs * a_c * self.yw[i];
         }
         let decay = 1.0 - self.c1 - self.cmu + (1.0 - hs) * self.c1 * self.cc * (2.0 - self.cc);
+        // C ← decay·C + c1·pc·pcᵀ + cμ·Σ w_r·y_r·y_rᵀ, lower triangle, row by row (the inner
+        // loops run over contiguous memory), then mirrored.
         for i in 0..d {
-            for j in 0..=i {
-                let mut rank_mu = 0.0;
-                for (r, &k) in self.order[..mu].iter().enumerate() {
-                    rank_mu += self.weights[r] * self.y[k * d + i] * self.y[k * d + j];
+            let s1 = self.c1 * self.pc[i];
+            let row = &mut self.c[i * d..i * d + i + 1];
+            for (cij, pj) in row.iter_mut().zip(&self.pc) {
+                *cij = decay * *cij + s1 * pj;
+            }
+        }
+        for (r, &k) in self.order[..mu].iter().enumerate() {
+            let wk = self.cmu * self.weights[r];
+            let yk = &self.y[k * d..(k + 1) * d];
+            for i in 0..d {
+                let s = wk * yk[i];
+                let row = &mut self.c[i * d..i * d + i + 1];
+                for (cij, yj) in row.iter_mut().zip(yk) {
+                    *cij += s * yj;
                 }
-                let v = decay * self.c[i * d + j]
-                    + self.c1 * self.pc[i] * self.pc[j]
-                    + self.cmu * rank_mu;
-                self.c[i * d + j] = v;
-                self.c[j * d + i] = v;
+            }
+        }
+        for i in 0..d {
+            for j in 0..i {
+                self.c[j * d + i] = self.c[i * d + j];
             }
         }
         self.sigma *= ((self.cs / self.ds) * (ps_norm / self.chi_d - 1.0))
