@@ -250,9 +250,12 @@ fn outside_one(
     obj.evaluate(&mut ws, &rep.joints, &mut f);
     let hybrid_f = f[0];
     // Reference: the best of `lm_restarts` seeded LM runs from uniform random starts.
-    let mut rc = RefineConfig::default();
-    rc.position_tolerance = Some(Tolerances::default().position_in(robot.unit()));
-    let rc = rc.check().map_err(e)?;
+    let rc = RefineConfig {
+        position_tolerance: Some(Tolerances::default().position_in(robot.unit())),
+        ..RefineConfig::default()
+    }
+    .check()
+    .map_err(e)?;
     let mut rws = RefineWorkspace::new(robot);
     let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(
         o.seed,

@@ -1,4 +1,13 @@
-//! Development probe: the robust swarm and IPOP-CMA-ES on the paper robots' ideal targets.
+//! The robust swarm and IPOP-CMA-ES on the paper robots' ideal targets, for trying constants:
+//! per robot and algorithm, the successes over N seeds (`swarmik::seed::derive(2020, i)`), the
+//! median and worst evaluations to success, and the failing runs' final fitness and restarts.
+//!
+//! ```text
+//! ROBUST_SET="swarm_stall=10,archive_fraction=0.25" ALGS=robust,cmaes \
+//!     cargo run --release -p swarmik --example robust_dev [N] [robot...]
+//! ```
+//!
+//! `ROBUST_SET` overrides `RobustConfig` fields (comma-separated `key=value`, TOML values).
 use rayon::prelude::*;
 use swarmik::goal::Goal;
 use swarmik::objective::{PoseObjective, Tolerances, DEFAULT_LAMBDA_M_PER_RAD};

@@ -33,7 +33,8 @@ fn iterations_and_restarts_do_not_allocate() {
             .sum()
     });
     let obj = &obj;
-    for budget_pair in [(2_000u64, 60_000u64)] {
+    let budget_pair = (2_000u64, 60_000u64);
+    {
         let robust = |b: u64| {
             let s = RobustSwarm::new(RobustConfig {
                 max_evaluations: b,

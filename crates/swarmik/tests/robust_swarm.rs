@@ -1,6 +1,8 @@
 //! The robust swarm and IPOP-CMA-ES: convergence, goals, budgets, determinism, bad configs,
 //! and the hybrid's global search on an unreachable target.
 
+#![allow(clippy::unwrap_used)]
+
 use rayon::prelude::*;
 use swarmik::goal::Goal;
 use swarmik::objective::{PoseObjective, Tolerances, DEFAULT_LAMBDA_M_PER_RAD};

@@ -417,14 +417,16 @@ impl CmaCore {
             .map(|i| self.c[i * d + i])
             .fold(0.0f64, f64::max)
             .sqrt();
-        if !(self.sigma * max_axis > self.tol_x) || !self.sigma.is_finite() {
+        let spread = self.sigma * max_axis;
+        if spread.is_nan() || spread <= self.tol_x || !self.sigma.is_finite() {
             return CoreStop::Converged;
         }
         if self.hist_filled == self.hist_len {
             let h = &self.history[..self.hist_len];
             let hi = h.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             let lo = h.iter().copied().fold(f64::INFINITY, f64::min);
-            if !(hi - lo > self.tol_stagnation * lo.abs()) {
+            let gain = hi - lo;
+            if gain.is_nan() || gain <= self.tol_stagnation * lo.abs() {
                 return CoreStop::Converged;
             }
         }
