@@ -1,10 +1,10 @@
 //! The solve API: one [`Solver`] built from a checked [`SolverConfig`], solving IK goals for any
 //! robot with the paper's swarms, Levenberg–Marquardt, or the hybrid of both (the default).
 //!
-//! * `hybrid` — rounds of LM from the start point (the `near` joints, or the middle of the
-//!   limits) and seeded random restarts, each round followed by a small swarm whose global best
-//!   is polished by LM every few iterations (memetic), until a verified solution, the time
-//!   budget or the round budget; see `docs/solve.md` for the measurements behind the split.
+//! * `hybrid` — LM from the start point (the `near` joints, or the middle of the limits) and
+//!   seeded random restarts; if none succeeds, the robust swarm searches globally and its best
+//!   is polished by LM; an unreachable target gets the closest pose found
+//!   ([`SolveReport::searched_globally`]); see `docs/solve.md`.
 //! * `lm` — LM with seeded random restarts.
 //! * `robust-swarm` — swarmik's own robust swarm ([`crate::pso::robust`]): gradient-free,
 //!   restarts with a doubling swarm and a covariance sampling phase.
@@ -40,9 +40,11 @@ pub fn algorithm_names() -> Vec<String> {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct HybridConfig {
-    /// Polish the swarm's global best by LM every this many iterations.
+    /// Polish a memetic swarm's global best by LM every this many iterations (the `Polish`
+    /// hook; the hybrid's global round polishes the robust swarm's best once, at its end).
     pub polish_every: usize,
-    /// Largest number of rounds (each: LM restarts, then a memetic swarm).
+    /// Largest number of rounds (each: `lm_attempts` LM restarts; the first `global_rounds`
+    /// of them followed by the robust swarm when the restarts fail).
     pub max_attempts: usize,
     /// LM starts per round (the first round's first start is the start point).
     pub lm_attempts: usize,

@@ -3,7 +3,7 @@
 //! [`Objective`], evaluated one generation per batch call.
 //!
 //! It is the gradient-free peer the robust swarm ([`super::robust`]) is measured against, and
-//! its core ([`CmaCore`]) is the robust swarm's covariance sampling step. The algorithm and its
+//! its core (`CmaCore`) is the robust swarm's covariance sampling step. The algorithm and its
 //! constants are those of Hansen's tutorial ("The CMA Evolution Strategy: A Tutorial", 2016)
 //! with positive recombination weights; the variables are scaled to the unit box, the
 //! covariance is kept as its Cholesky factor `A` (`C = A·Aᵀ`, refactored every generation),
