@@ -92,7 +92,7 @@ fn run_robust(a: &ExperimentArgs) -> Result<ExitCode> {
             .collect(),
     };
     for r in &robots {
-        swarmik::robots::builtin(r)?;
+        swarmik::model::builtin(r)?;
     }
     let mut extra = Vec::new();
     for u in &a.urdf {
@@ -100,7 +100,7 @@ fn run_robust(a: &ExperimentArgs) -> Result<ExitCode> {
         let [path, base, tip] = parts[..] else {
             bail!("--urdf takes FILE.urdf:BASE:TIP, got `{u}`");
         };
-        let robot = swarmik::urdf::from_file(path, base, &[tip])
+        let robot = swarmik::model::urdf::from_file(path, base, &[tip])
             .with_context(|| format!("loading {path}"))?;
         let label = std::path::Path::new(path)
             .file_stem()

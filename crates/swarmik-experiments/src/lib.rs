@@ -28,7 +28,7 @@ pub mod record;
 pub mod report;
 pub mod robust;
 pub mod runner;
-pub mod seed;
+pub mod shard;
 pub mod stats;
 
 pub use config::{

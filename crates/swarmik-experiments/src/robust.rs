@@ -5,7 +5,6 @@
 //! Every run is seeded from the master seed and its identity (robot, algorithm, run), so the
 //! tables do not depend on the thread count.
 
-use crate::seed::derive_seed;
 use crate::stats::{mann_whitney, quantile, wilson, Z95};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -13,15 +12,17 @@ use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
-use swarmik::goal::Goal;
-use swarmik::objective::{PoseObjective, Tolerances, DEFAULT_LAMBDA_M_PER_RAD};
+use swarmik::ik::objective::DEFAULT_LAMBDA_M_PER_RAD;
+use swarmik::ik::PoseObjective;
+use swarmik::lm::{refine, RefineConfig, RefineWorkspace};
 use swarmik::pso::{
     Cmaes, CmaesConfig, NoObserver, NoPolish, Objective, RobustConfig, RobustSwarm, Swarm,
     SwarmConfig, SwarmOutcome,
 };
-use swarmik::refine::{refine, RefineConfig, RefineWorkspace};
-use swarmik::solve::{Solver, SolverConfig};
+use swarmik::seed::derive_named as derive_seed;
+use swarmik::{Algorithm, Solver, SolverConfig};
 use swarmik::{Frame, Robot};
+use swarmik::{Goal, Tolerances};
 
 /// What `experiment robust` runs.
 #[derive(Debug, Clone)]
@@ -243,19 +244,14 @@ fn outside_one(
     let goal = Goal::full_pose(poses);
     let obj = objective(robot, goal.clone()).map_err(e)?;
     let mut ws = obj.workspace();
-    let solver = Solver::new(SolverConfig::for_algorithm("hybrid").map_err(e)?).map_err(e)?;
+    let solver = Solver::new(SolverConfig::for_algorithm(Algorithm::Hybrid)).map_err(e)?;
     let seed = derive_seed(o.seed, &format!("robust/outside/{name}/{i}/hybrid"));
-    let rep = solver.solve(robot, &goal, seed).map_err(e)?;
+    let rep = solver.solve_seeded(robot, &goal, seed).map_err(e)?;
     let mut f = [0.0];
     obj.evaluate(&mut ws, &rep.joints, &mut f);
     let hybrid_f = f[0];
     // Reference: the best of `lm_restarts` seeded LM runs from uniform random starts.
-    let rc = RefineConfig {
-        position_tolerance: Some(Tolerances::default().position_in(robot.unit())),
-        ..RefineConfig::default()
-    }
-    .check()
-    .map_err(e)?;
+    let rc = RefineConfig::default().check().map_err(e)?;
     let mut rws = RefineWorkspace::new(robot);
     let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(
         o.seed,
@@ -302,7 +298,7 @@ pub fn run_robust(o: &RobustOptions, out: &Path) -> Result<String, String> {
         "| robot | robust swarm against | U | p (evaluations, failures last) | p (final f) |\n|---|---|---|---|---|"
     );
     for name in &o.robots {
-        let robot = swarmik::robots::builtin(name).map_err(|e| e.to_string())?;
+        let robot = swarmik::model::builtin(name).map_err(|e| e.to_string())?;
         let mut res: Vec<(String, Vec<Run>)> = Vec::new();
         for alg in ["robust-swarm", "cma-es", "mupso", "spso"] {
             res.push((alg.to_string(), ideal_runs(&robot, name, alg, o)?));
@@ -366,7 +362,7 @@ pub fn run_robust(o: &RobustOptions, out: &Path) -> Result<String, String> {
         for name in &o.robots {
             all.push((
                 name.clone(),
-                swarmik::robots::builtin(name).map_err(|e| e.to_string())?,
+                swarmik::model::builtin(name).map_err(|e| e.to_string())?,
             ));
         }
         all.extend(o.extra.iter().cloned());
@@ -403,7 +399,7 @@ pub fn run_robust(o: &RobustOptions, out: &Path) -> Result<String, String> {
             o.swarm
         );
         for name in &o.robots {
-            let robot = swarmik::robots::builtin(name).map_err(|e| e.to_string())?;
+            let robot = swarmik::model::builtin(name).map_err(|e| e.to_string())?;
             let q = robot
                 .ideal_joints()
                 .map(<[f64]>::to_vec)
@@ -450,7 +446,7 @@ pub fn run_robust(o: &RobustOptions, out: &Path) -> Result<String, String> {
             o.outside_targets, o.lm_restarts
         );
         for name in &o.robots {
-            let robot = swarmik::robots::builtin(name).map_err(|e| e.to_string())?;
+            let robot = swarmik::model::builtin(name).map_err(|e| e.to_string())?;
             let all: Vec<(f64, f64, bool, bool)> = (0..o.outside_targets)
                 .into_par_iter()
                 .map(|i| outside_one(&robot, name, i, o))

@@ -9,9 +9,10 @@
 //!
 //! `ROBUST_SET` overrides `RobustConfig` fields (comma-separated `key=value`, TOML values).
 use rayon::prelude::*;
-use swarmik::goal::Goal;
-use swarmik::objective::{PoseObjective, Tolerances, DEFAULT_LAMBDA_M_PER_RAD};
+use swarmik::ik::objective::DEFAULT_LAMBDA_M_PER_RAD;
+use swarmik::ik::PoseObjective;
 use swarmik::pso::{Cmaes, CmaesConfig, Objective, RobustConfig, RobustSwarm};
+use swarmik::{Goal, Tolerances};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -19,7 +20,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let names: Vec<String> = if args.len() > 1 {
         args[1..].to_vec()
     } else {
-        swarmik::robots::builtin_names()
+        swarmik::model::builtin_names()
             .iter()
             .map(|s| s.to_string())
             .collect()
@@ -32,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(String::from)
         .collect();
     for name in &names {
-        let robot = swarmik::robots::builtin(name)?;
+        let robot = swarmik::model::builtin(name)?;
         let q = robot.ideal_joints().ok_or("no ideal")?.to_vec();
         let goal = Goal::from_fk(&robot, &q)?;
         let obj = PoseObjective::new(

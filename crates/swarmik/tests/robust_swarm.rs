@@ -4,10 +4,11 @@
 #![allow(clippy::unwrap_used)]
 
 use rayon::prelude::*;
-use swarmik::goal::Goal;
-use swarmik::objective::{PoseObjective, Tolerances, DEFAULT_LAMBDA_M_PER_RAD};
+use swarmik::ik::objective::DEFAULT_LAMBDA_M_PER_RAD;
+use swarmik::ik::PoseObjective;
 use swarmik::pso::{Cmaes, CmaesConfig, FnObjective, Objective, RobustConfig, RobustSwarm};
-use swarmik::solve::{Solver, SolverConfig};
+use swarmik::{Algorithm, Solver, SolverConfig};
+use swarmik::{Goal, Tolerances};
 
 fn sphere(d: usize) -> FnObjective<impl Fn(&[f64]) -> f64 + Sync> {
     FnObjective::new(vec![-5.0; d], vec![5.0; d], |x: &[f64]| {
@@ -85,7 +86,7 @@ fn ideal_objective(robot: &swarmik::Robot) -> PoseObjective<'_> {
 #[test]
 fn the_robust_swarm_reaches_the_ideal_targets_and_repeats_bit_for_bit() {
     for name in ["articulated6_small", "stanford6"] {
-        let robot = swarmik::robots::builtin(name).unwrap();
+        let robot = swarmik::model::builtin(name).unwrap();
         let obj = ideal_objective(&robot);
         let swarm = RobustSwarm::new(RobustConfig::default()).unwrap();
         let run = |threads: usize| {
@@ -190,26 +191,26 @@ fn bad_configs_are_clear_errors() {
         assert!(e.contains("CMA-ES"), "{c:?}: {e}");
     }
     // Through the solver's configuration too.
-    let mut cfg = SolverConfig::for_algorithm("robust-swarm").unwrap();
+    let mut cfg = SolverConfig::for_algorithm(Algorithm::RobustSwarm);
     cfg.robust.max_evaluations = 0;
     assert!(Solver::new(cfg).is_err());
 }
 
 #[test]
 fn an_unreachable_target_gets_the_globally_searched_closest_pose() {
-    let robot = swarmik::robots::builtin("articulated3").unwrap();
+    let robot = swarmik::model::builtin("articulated3").unwrap();
     let q = robot.ideal_joints().unwrap().to_vec();
     let mut poses = robot.fk(&q).unwrap();
     for p in poses[0].p.iter_mut() {
         *p *= 3.0; // far outside the reach
     }
     let goal = Goal::full_pose(poses);
-    let solver = Solver::new(SolverConfig::for_algorithm("hybrid").unwrap()).unwrap();
-    let a = solver.solve(&robot, &goal, 11).unwrap();
+    let solver = Solver::new(SolverConfig::for_algorithm(Algorithm::Hybrid)).unwrap();
+    let a = solver.solve_seeded(&robot, &goal, 11).unwrap();
     assert!(!a.success);
     assert!(a.searched_globally);
     assert!(a.evaluations > 0);
-    let b = solver.solve(&robot, &goal, 11).unwrap();
+    let b = solver.solve_seeded(&robot, &goal, 11).unwrap();
     assert_eq!(a.joints, b.joints);
     // The closest pose beats every one of 200 random postures.
     let obj = PoseObjective::new(

@@ -18,12 +18,14 @@
 //! # Ok::<(), swarmik::Error>(())
 //! ```
 
+mod check;
 pub mod cmaes;
 pub mod config;
 pub mod mutation;
 pub mod objective;
 pub mod observer;
 pub mod polish;
+pub mod preset;
 pub mod robust;
 pub mod schedule;
 pub mod swarm;
@@ -35,9 +37,7 @@ pub use mutation::{MutationConfig, StagnationDetector};
 pub use objective::{FnObjective, Objective};
 pub use observer::{CurveRecorder, IterationState, NoObserver, Observer};
 pub use polish::{NoPolish, Polish};
+pub use preset::{preset, preset_names, preset_with_range, Preset, RangedPreset, SwarmPreset};
 pub use robust::{RobustConfig, RobustSwarm};
-pub use schedule::{
-    constriction_factor, preset, preset_names, preset_with_range, CoefficientLaw, InertiaLaw,
-    MldiwVariant, Preset, Schedule,
-};
+pub use schedule::{constriction_factor, CoefficientLaw, InertiaLaw, MldiwVariant, Schedule};
 pub use swarm::{check_box, run_simple, StopReason, Swarm, SwarmOutcome};
