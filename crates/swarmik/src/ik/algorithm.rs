@@ -20,8 +20,8 @@ use std::str::FromStr;
 #[serde(try_from = "String", into = "String")]
 #[non_exhaustive]
 pub enum Algorithm {
-    /// LM from the start point and seeded random restarts, with short memetic swarm rounds
-    /// between them (the default; `hybrid`).
+    /// LM from the start point and seeded random restarts, then, if they fail, the robust
+    /// swarm's global search (the default; `hybrid`).
     #[default]
     Hybrid,
     /// Levenberg–Marquardt with seeded random restarts (`lm`).
@@ -29,6 +29,10 @@ pub enum Algorithm {
     /// Every branch in closed form where the robot's kinematic family allows it, the hybrid
     /// otherwise (`analytic`; see `docs/analytic.md`).
     Analytic,
+    /// swarmik's own gradient-free robust swarm (`robust-swarm`, `pso::robust`).
+    RobustSwarm,
+    /// IPOP-CMA-ES, the gradient-free peer (`cma-es`, `pso::cmaes`).
+    CmaEs,
     /// One of the paper's swarms, unchanged: a pure swarm, no gradient step (`spso`,
     /// `pso1`..`pso13`, `mupso`, ...).
     Swarm(SwarmPreset),
@@ -37,7 +41,13 @@ pub enum Algorithm {
 impl Algorithm {
     /// Every algorithm, in the order of [`Algorithm::names`].
     pub fn all() -> Vec<Algorithm> {
-        let mut v = vec![Algorithm::Hybrid, Algorithm::Lm, Algorithm::Analytic];
+        let mut v = vec![
+            Algorithm::Hybrid,
+            Algorithm::Lm,
+            Algorithm::Analytic,
+            Algorithm::RobustSwarm,
+            Algorithm::CmaEs,
+        ];
         v.extend(SwarmPreset::all().into_iter().map(Algorithm::Swarm));
         v
     }
@@ -62,6 +72,8 @@ impl fmt::Display for Algorithm {
             Algorithm::Hybrid => f.write_str("hybrid"),
             Algorithm::Lm => f.write_str("lm"),
             Algorithm::Analytic => f.write_str("analytic"),
+            Algorithm::RobustSwarm => f.write_str("robust-swarm"),
+            Algorithm::CmaEs => f.write_str("cma-es"),
             Algorithm::Swarm(p) => p.fmt(f),
         }
     }
@@ -76,6 +88,8 @@ impl FromStr for Algorithm {
             "hybrid" => Ok(Algorithm::Hybrid),
             "lm" => Ok(Algorithm::Lm),
             "analytic" => Ok(Algorithm::Analytic),
+            "robust-swarm" => Ok(Algorithm::RobustSwarm),
+            "cma-es" => Ok(Algorithm::CmaEs),
             other => other
                 .parse::<SwarmPreset>()
                 .map(Algorithm::Swarm)

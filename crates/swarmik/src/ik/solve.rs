@@ -1,11 +1,14 @@
 //! The solve API: one [`Solver`] built from a checked [`SolverConfig`], solving IK goals for any
 //! robot with the paper's swarms, Levenberg–Marquardt, or the hybrid of both (the default).
 //!
-//! * `hybrid` — rounds of LM from the start point (the `near` joints, or the middle of the
-//!   limits) and seeded random restarts, each round followed by a small swarm whose global best
-//!   is polished by LM every few iterations (memetic), until a verified solution, the time
-//!   budget or the round budget; see `docs/solve.md` for the measurements behind the split.
+//! * `hybrid` — LM from the start point (the `near` joints, or the middle of the limits) and
+//!   seeded random restarts; if none succeeds, the robust swarm searches globally and its best
+//!   is polished by LM; an unreachable target gets the closest pose found
+//!   ([`SolveReport::searched_globally`]); see `docs/solve.md`.
 //! * `lm` — LM with seeded random restarts.
+//! * `robust-swarm` — swarmik's own robust swarm ([`crate::pso::robust`]): gradient-free,
+//!   restarts with a doubling swarm and a covariance sampling phase.
+//! * `cma-es` — IPOP-CMA-ES ([`crate::pso::cmaes`]), the gradient-free peer.
 //! * any swarm preset (`spso`, `pso1`..`pso13`, `mupso`, ...) — the paper's algorithms,
 //!   unchanged: a pure swarm, no gradient step.
 //!
@@ -18,7 +21,8 @@ use crate::goal::{Goal, Tolerances};
 use crate::lm::{refine_unchecked, RefineConfig, RefineWorkspace, ValidRefineConfig};
 use crate::model::Robot;
 use crate::pso::{
-    NoObserver, NoPolish, Objective, Observer, Polish, StopReason, Swarm, SwarmConfig, SwarmOutcome,
+    Cmaes, CmaesConfig, NoObserver, NoPolish, Objective, Observer, Polish, RobustConfig,
+    RobustSwarm, StopReason, Swarm, SwarmConfig, SwarmOutcome,
 };
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -27,12 +31,17 @@ use std::time::Instant;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct HybridConfig {
-    /// Polish the swarm's global best by LM every this many iterations.
+    /// Polish a memetic swarm's global best by LM every this many iterations (the `Polish`
+    /// hook; the hybrid's global round polishes the robust swarm's best once, at its end).
     pub polish_every: usize,
-    /// Largest number of rounds (each: LM restarts, then a memetic swarm).
+    /// Largest number of rounds (each: `lm_attempts` LM restarts; the first `global_rounds`
+    /// of them followed by the robust swarm when the restarts fail).
     pub max_attempts: usize,
     /// LM starts per round (the first round's first start is the start point).
     pub lm_attempts: usize,
+    /// Rounds whose LM restarts failed that then run the robust swarm (its best polished by
+    /// LM); after these the best pose found is reported (`searched_globally`).
+    pub global_rounds: usize,
 }
 
 impl Default for HybridConfig {
@@ -41,6 +50,7 @@ impl Default for HybridConfig {
             polish_every: 10,
             max_attempts: 100,
             lm_attempts: 200,
+            global_rounds: 1,
         }
     }
 }
@@ -58,6 +68,12 @@ pub struct SolverConfig {
     pub refine: RefineConfig,
     /// The hybrid's constants.
     pub hybrid: HybridConfig,
+    /// The robust swarm (for `robust-swarm` and the hybrid's global search).
+    #[serde(default)]
+    pub robust: RobustConfig,
+    /// IPOP-CMA-ES (for `cma-es`).
+    #[serde(default)]
+    pub cmaes: CmaesConfig,
     /// Random restarts of `lm`.
     pub lm_restarts: usize,
     /// Orientation weight λ of the swarm's fitness, metres per radian.
@@ -92,7 +108,7 @@ impl SolverConfig {
                 iterations: 30,
                 ..SwarmConfig::default()
             },
-            Algorithm::Lm => SwarmConfig::default(),
+            Algorithm::Lm | Algorithm::RobustSwarm | Algorithm::CmaEs => SwarmConfig::default(),
             Algorithm::Swarm(p) => SwarmConfig::default().with_swarm_preset(p),
         };
         SolverConfig {
@@ -100,6 +116,8 @@ impl SolverConfig {
             swarm,
             refine: RefineConfig::default(),
             hybrid: HybridConfig::default(),
+            robust: RobustConfig::default(),
+            cmaes: CmaesConfig::default(),
             lm_restarts: 200,
             lambda_m_per_rad: DEFAULT_LAMBDA_M_PER_RAD,
             tolerances: Tolerances::default(),
@@ -213,6 +231,10 @@ pub struct SolveReport {
     /// but does not apply; empty otherwise.
     #[serde(skip_serializing_if = "String::is_empty", default)]
     pub method: String,
+    /// The pose reported was searched for globally (the hybrid's robust swarm ran because LM
+    /// restarts did not succeed): for an unreachable target, the closest pose found.
+    #[serde(default)]
+    pub searched_globally: bool,
     /// Distinct solutions when more than one was asked for (sorted; see `docs/solve.md`).
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub solutions: Vec<Solution>,
@@ -265,6 +287,8 @@ impl Solver {
     /// Checks the configuration.
     pub fn new(cfg: SolverConfig) -> Result<Solver> {
         cfg.swarm.check()?;
+        cfg.robust.check()?;
+        cfg.cmaes.check()?;
         if let Some(t) = cfg.timeout_ms {
             if !(t.is_finite() && t > 0.0) {
                 return Err(Error::InvalidConfig(format!(
@@ -445,6 +469,13 @@ impl Solver {
         let mut rep = match alg {
             Algorithm::Hybrid | Algorithm::Analytic => self.hybrid(&obj, &mut ws, seed, start)?,
             Algorithm::Lm => self.lm(&obj, &mut ws, seed, start)?,
+            Algorithm::RobustSwarm | Algorithm::CmaEs => {
+                let out = self.global(&obj, &mut ws, seed, start)?;
+                let mut rep = self.report_from(&obj, &mut ws, &out.best, seed);
+                absorb(&mut rep, &out);
+                rep.stop = out.stop;
+                rep
+            }
             Algorithm::Swarm(_) => {
                 let mut sc = self.cfg.swarm.clone();
                 if let Some(d) = self.deadline(start) {
@@ -488,6 +519,7 @@ impl Solver {
             algorithm: self.cfg.algorithm,
             seed,
             method: String::new(),
+            searched_globally: false,
             solutions: Vec::new(),
         }
     }
@@ -551,6 +583,26 @@ impl Solver {
         rep
     }
 
+    /// One run of the robust swarm (`cma-es`: of IPOP-CMA-ES) within the time budget.
+    fn global(
+        &self,
+        obj: &PoseObjective<'_>,
+        ws: &mut PoseWorkspace,
+        seed: u64,
+        start: Instant,
+    ) -> Result<SwarmOutcome> {
+        let ms = self.deadline(start).map(remaining_ms);
+        if self.cfg.algorithm == Algorithm::CmaEs {
+            let mut c = self.cfg.cmaes.clone();
+            c.max_time_ms = ms.or(c.max_time_ms);
+            Cmaes::new(c)?.run_with_workspace(obj, ws, seed)
+        } else {
+            let mut c = self.cfg.robust.clone();
+            c.max_time_ms = ms.or(c.max_time_ms);
+            RobustSwarm::new(c)?.run_with_workspace(obj, ws, seed)
+        }
+    }
+
     fn start_point(&self, robot: &Robot) -> Vec<f64> {
         self.cfg.near.clone().unwrap_or_else(|| robot.middle())
     }
@@ -607,6 +659,7 @@ impl Solver {
         let mut best: Option<(f64, SolveReport)> = None;
         let (mut iterations, mut evaluations, mut last_improvement) = (0usize, 0u64, 0usize);
         let mut stop = StopReason::AttemptsExhausted;
+        let mut searched_globally = false;
         for round in 0..h.max_attempts {
             if deadline.is_some_and(|d| Instant::now() >= d) {
                 stop = StopReason::Timeout;
@@ -641,32 +694,46 @@ impl Solver {
                 stop = StopReason::GoalReached;
                 break;
             }
-            // (b) A short memetic swarm: its global best is polished by LM every few
-            // iterations, so LM starts from the swarm's best basin rather than a random point.
-            let mut sc = self.cfg.swarm.clone();
-            if let Some(d) = deadline {
-                sc.max_time_ms = Some(remaining_ms(d));
+            // (b) LM restarts failed: the robust swarm searches globally, its best is polished
+            // by LM (kept only if that lowers the fitness).
+            if round >= h.global_rounds {
+                continue;
             }
-            let swarm = Swarm::new(sc.check()?);
-            let out = swarm.run_with_workspace(
+            let mut rc2 = self.cfg.robust.clone();
+            rc2.max_time_ms = deadline.map(remaining_ms).or(rc2.max_time_ms);
+            let out = RobustSwarm::new(rc2)?.run_with_workspace(
                 obj,
                 ws,
                 crate::seed::derive(seed, 2 * round as u64 + 1),
-                &mut NoObserver,
-                &mut polish,
             )?;
             iterations += out.iterations;
             evaluations += out.evaluations;
             last_improvement = out.last_improvement;
-            let cand = self.report_from(obj, ws, &out.best, seed);
+            searched_globally = true;
+            let mut q = out.best.clone();
+            let mut fq = out.best_fitness;
+            if polish.run(&mut q).is_ok() {
+                let fp = fitness(obj, ws, &q);
+                if fp < fq || obj.report(ws, &q).success {
+                    fq = fp;
+                } else {
+                    q.copy_from_slice(&out.best);
+                }
+            } else {
+                q.copy_from_slice(&out.best);
+            }
+            let cand = self.report_from(obj, ws, &q, seed);
             if best
                 .as_ref()
-                .is_none_or(|(bf, b)| (cand.success && !b.success) || out.best_fitness < *bf)
+                .is_none_or(|(bf, b)| (cand.success && !b.success) || fq < *bf)
             {
-                best = Some((out.best_fitness, cand));
+                best = Some((fq, cand));
             }
             if best.as_ref().is_some_and(|(_, b)| b.success) {
                 stop = StopReason::GoalReached;
+                break;
+            }
+            if round + 1 >= h.global_rounds {
                 break;
             }
         }
@@ -682,6 +749,7 @@ impl Solver {
         rep.last_improvement = last_improvement;
         rep.refine_iterations = polish.iterations;
         rep.evaluations = evaluations + polish.iterations as u64;
+        rep.searched_globally = searched_globally;
         Ok(rep)
     }
 

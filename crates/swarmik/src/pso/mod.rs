@@ -19,21 +19,25 @@
 //! ```
 
 mod check;
+pub mod cmaes;
 pub mod config;
 pub mod mutation;
 pub mod objective;
 pub mod observer;
 pub mod polish;
 pub mod preset;
+pub mod robust;
 pub mod schedule;
 pub mod swarm;
 pub(crate) mod words;
 
+pub use cmaes::{Cmaes, CmaesConfig};
 pub use config::{BoundaryMode, SwarmConfig, ValidSwarmConfig};
 pub use mutation::{MutationConfig, StagnationDetector};
 pub use objective::{FnObjective, Objective};
 pub use observer::{CurveRecorder, IterationState, NoObserver, Observer};
 pub use polish::{NoPolish, Polish};
 pub use preset::{preset, preset_names, preset_with_range, Preset, RangedPreset, SwarmPreset};
+pub use robust::{RobustConfig, RobustSwarm};
 pub use schedule::{constriction_factor, CoefficientLaw, InertiaLaw, MldiwVariant, Schedule};
 pub use swarm::{check_box, run_simple, StopReason, Swarm, SwarmOutcome};
