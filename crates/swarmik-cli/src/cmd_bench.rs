@@ -17,37 +17,47 @@ pub struct BenchArgs {
     what: String,
     /// Robots (comma-separated built-in names or robot files; default: the six paper robots).
     #[arg(long)]
-    robots: Option<String>,
+    pub(crate) robots: Option<String>,
     /// Also a URDF robot (with --base and --tip).
     #[arg(long)]
-    urdf: Option<String>,
+    pub(crate) urdf: Option<String>,
     /// URDF base link.
     #[arg(long)]
-    base: Option<String>,
+    pub(crate) base: Option<String>,
     /// URDF tip link(s).
     #[arg(long)]
-    tip: Option<String>,
+    pub(crate) tip: Option<String>,
     /// Random targets per robot (TRAC-IK: 10000).
     #[arg(long, default_value_t = 10_000)]
-    samples: usize,
+    pub(crate) samples: usize,
     /// Tolerances to run (metres for position and radians for orientation alike).
     #[arg(long, default_value = "1e-5,1e-6")]
-    tolerances: String,
+    pub(crate) tolerances: String,
     /// Time cap per solve in milliseconds.
     #[arg(long, default_value_t = 5.0)]
-    cap_ms: f64,
+    pub(crate) cap_ms: f64,
     /// Algorithm to benchmark (default hybrid).
     #[arg(long, default_value = "hybrid")]
-    algorithm: String,
+    pub(crate) algorithm: String,
     /// Master seed of the targets.
     #[arg(long, default_value_t = 0)]
-    seed: u64,
+    pub(crate) seed: u64,
     /// Override a solver constant, e.g. `--set refine.max_iterations=50` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    pub(crate) set: Vec<String>,
     /// Write the targets as JSON lines (metres) for bench/peers and exit.
     #[arg(long)]
-    write_targets: Option<PathBuf>,
+    pub(crate) write_targets: Option<PathBuf>,
+    /// Collision options: with --scene, targets are FK of collision-free joints and answers
+    /// must keep the clearance (see docs/collision.md).
+    #[command(flatten)]
+    pub(crate) collision: crate::collision_args::CollisionArgs,
+    /// With --scene: also solve the cases on every core at once and report solves per second.
+    #[arg(long)]
+    pub(crate) batch: bool,
+    /// With --scene: write every returned joint vector (JSON lines) for bench/peers.
+    #[arg(long)]
+    pub(crate) write_answers: Option<PathBuf>,
 }
 
 /// Runs the benchmark and prints a Markdown table.
@@ -57,6 +67,9 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
     }
     if !(a.cap_ms.is_finite() && a.cap_ms > 0.0) {
         bail!("--cap-ms must be positive");
+    }
+    if a.collision.scene.is_some() {
+        return crate::cmd_bench_scene::run(&a);
     }
     let mut robots = Vec::new();
     let names = a

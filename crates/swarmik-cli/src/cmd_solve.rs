@@ -17,24 +17,26 @@ use swarmik::solve::{SolveReport, Solver, SolverConfig};
 #[derive(Args)]
 pub struct SolveArgs {
     #[command(flatten)]
-    robot: RobotArgs,
+    pub(crate) robot: RobotArgs,
     /// Target = FK of these joints (flat order; radians, or degrees with --degrees).
     #[arg(long, allow_hyphen_values = true, group = "target_src")]
-    target_joints: Option<String>,
+    pub(crate) target_joints: Option<String>,
     /// A JSON target file: {"poses": [4×4, ...]} or {"joints": [...]}.
     #[arg(long, group = "target_src")]
-    target: Option<PathBuf>,
+    pub(crate) target: Option<PathBuf>,
     /// A JSON-lines file of targets; one JSON result line per target, in input order.
     #[arg(long, group = "target_src")]
-    targets: Option<PathBuf>,
+    pub(crate) targets: Option<PathBuf>,
     /// --target-joints are in degrees (revolute joints).
     #[arg(long)]
-    degrees: bool,
+    pub(crate) degrees: bool,
     #[command(flatten)]
-    solver: SolverArgs,
+    pub(crate) solver: SolverArgs,
+    #[command(flatten)]
+    pub(crate) collision: crate::collision_args::CollisionArgs,
     /// Print JSON (always on with --targets).
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
 }
 
 /// Solver options shared by `solve` and `track`.
@@ -170,7 +172,11 @@ pub fn report_json(robot: &swarmik::Robot, r: &SolveReport) -> Value {
 pub fn run(a: SolveArgs) -> Result<ExitCode> {
     let robot = load_robot_with(&a.robot)?;
     let cfg = a.solver.config(&robot)?;
+    let model = a.collision.model(&a.robot, &robot)?;
     let solver = Solver::new(cfg)?;
+    if let Some(model) = &model {
+        return crate::cmd_solve_collision::run(&a, &robot, &solver, model);
+    }
     if let Some(path) = &a.targets {
         return solve_many(&robot, &solver, path, a.solver.seed);
     }

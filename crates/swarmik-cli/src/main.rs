@@ -3,11 +3,14 @@
 
 mod args;
 mod cmd_bench;
+mod cmd_bench_scene;
 mod cmd_experiment;
 mod cmd_fk;
 mod cmd_robots;
 mod cmd_solve;
+mod cmd_solve_collision;
 mod cmd_track;
+mod collision_args;
 mod targets;
 
 use clap::{Parser, Subcommand};

@@ -76,6 +76,10 @@ pub enum Error {
     /// A solver or experiment configuration value that is out of range.
     #[error("invalid configuration: {0}")]
     InvalidConfig(String),
+    /// Collision geometry, a scene or an allowed-collision file that cannot be used (a bad
+    /// shape, size, mesh or link name); the message names the item.
+    #[error("collision: {0}")]
+    Collision(String),
     /// An objective whose box cannot be searched (zero dimension, bad or missing bounds).
     #[error("invalid objective: {0}")]
     InvalidObjective(String),

@@ -16,6 +16,7 @@
 
 mod aligned;
 pub mod bench_ik;
+pub mod collision;
 #[macro_use]
 mod cpu;
 pub mod error;

@@ -149,6 +149,18 @@ impl FkWorkspace {
             joint_frames: vec![Frame::IDENTITY; robot.segments().len()],
         }
     }
+
+    /// The frame of every segment after the last [`Robot::fk_into`] (or Jacobian), in the
+    /// base frame, in [`Robot::segments`] order: the link frames that collision bodies follow.
+    pub fn segment_frames(&self) -> &[Frame] {
+        &self.frames
+    }
+
+    /// The frame each segment's joint acts in (its z axis is the joint axis) after the last
+    /// [`Robot::fk_into`], in [`Robot::segments`] order.
+    pub fn joint_frames(&self) -> &[Frame] {
+        &self.joint_frames
+    }
 }
 
 /// Number of joint vectors evaluated together by [`BatchFk`].

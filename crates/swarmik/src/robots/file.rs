@@ -93,6 +93,18 @@ pub struct RowSpec {
     /// Joint limits `[lower, upper]`; required for prismatic joints; revolute default ±π.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub limits: Option<[f64; 2]>,
+    /// A collision capsule from the origin of the frame this row starts from to the origin of
+    /// its own frame (see `crate::collision`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub collision: Option<RowCollision>,
+}
+
+/// The collision capsule of a DH row: `collision = { radius = R }` (robot length unit).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RowCollision {
+    /// Capsule radius.
+    pub radius: f64,
 }
 
 /// One chain of a tree: a parent chain (or the base), rows, and optionally an end-effector.

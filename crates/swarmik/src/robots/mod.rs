@@ -5,7 +5,9 @@
 
 pub mod file;
 
-pub use file::{AngleUnit, ChainSpec, Convention, RobotFile, RowSpec, RowType, TransformSpec};
+pub use file::{
+    AngleUnit, ChainSpec, Convention, RobotFile, RowCollision, RowSpec, RowType, TransformSpec,
+};
 
 use crate::error::{Error, Result};
 use crate::kinematics::Robot;

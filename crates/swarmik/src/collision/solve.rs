@@ -1,0 +1,417 @@
+//! The collision-free solver: the pose to machine precision by Levenberg–Marquardt, the
+//! clearance as a constraint that every answer is verified against, and a swarm on a penalised
+//! objective to find the basins where both hold.
+//!
+//! One solve:
+//!
+//! 1. **LM from the start point** (`near`, or the middle of the limits), then the exact
+//!    clearance check. A pose reached in collision by a redundant robot is **repaired**: steps
+//!    along the clearance gradient projected into the null space of the task Jacobian (they
+//!    leave the pose unchanged to first order), each followed by an LM re-polish, until the
+//!    clearance holds or the projected gradient vanishes.
+//! 2. Then rounds until a verified answer or the time budget: (`hybrid`) a short swarm on the
+//!    pose fitness plus `penalty_weight · max(0, clearance + margin − d_min)` whose global best is
+//!    polished by LM every few iterations and stops as soon as a polished point passes the exact
+//!    check; after it, one LM from a seeded random start; (`lm`) LM from seeded random starts
+//!    only (each repaired and verified the same way) — the baseline that gives the swarm's share.
+//!
+//! Success is the pose within the tolerances, the joints inside the limits and every checked
+//! pair at least `clearance` apart, all measured on the returned joints.
+
+use super::check::{ClearanceReport, CollisionModel, CollisionWorkspace};
+use crate::error::{Error, Result};
+use crate::goal::Goal;
+use crate::kinematics::Robot;
+use crate::objective::{PoseObjective, PoseWorkspace};
+use crate::pso::{NoObserver, Objective, Polish, Swarm};
+use crate::refine::{refine_checked, RefineWorkspace, ValidRefineConfig};
+use crate::solve::{SolveReport, SolverConfig};
+use nalgebra::DVector;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::time::{Duration, Instant};
+
+/// How the collision-free solver searches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CollisionAlgorithm {
+    /// LM from the start, then rounds of a penalised memetic swarm and LM restarts.
+    #[default]
+    Hybrid,
+    /// LM from the start, then LM from seeded random starts only.
+    Lm,
+}
+
+/// Constants of the collision-free solver.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CollisionSolveConfig {
+    /// The search.
+    pub algorithm: CollisionAlgorithm,
+    /// Extra clearance the search aims for beyond the required one, as a fraction of the
+    /// robot's reach (so that LM's last steps do not fall back below the requirement).
+    pub margin_fraction: f64,
+    /// Weight of the clearance violation in the swarm's fitness (per robot unit).
+    pub penalty_weight: f64,
+    /// Null-space repair steps per LM answer (redundant robots).
+    pub repair_steps: usize,
+    /// Swarm particles per round.
+    pub swarm_size: usize,
+    /// Swarm iterations per round.
+    pub swarm_iterations: usize,
+    /// LM polish of the swarm's best every this many iterations.
+    pub polish_every: usize,
+    /// Largest number of rounds.
+    pub max_rounds: usize,
+}
+
+impl Default for CollisionSolveConfig {
+    fn default() -> Self {
+        CollisionSolveConfig {
+            algorithm: CollisionAlgorithm::Hybrid,
+            margin_fraction: 0.002,
+            penalty_weight: 1.0,
+            repair_steps: 8,
+            swarm_size: 20,
+            swarm_iterations: 30,
+            polish_every: 5,
+            max_rounds: 1000,
+        }
+    }
+}
+
+/// The result of one collision-free solve: the pose solve's report (its `success` now also
+/// requiring the clearance) and the clearance of the returned joints.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CollisionSolveReport {
+    /// Joints, errors, success, counters.
+    #[serde(flatten)]
+    pub solve: SolveReport,
+    /// The exact clearance of `solve.joints`.
+    #[serde(flatten)]
+    pub clearance: ClearanceReport,
+}
+
+struct Ctx<'a> {
+    robot: &'a Robot,
+    goal: &'a Goal,
+    model: &'a CollisionModel,
+    refine: ValidRefineConfig,
+    cfg: &'a CollisionSolveConfig,
+    target: f64,
+    deadline: Option<Instant>,
+}
+
+struct Work {
+    refine: RefineWorkspace,
+    coll: CollisionWorkspace,
+    lm_iterations: usize,
+}
+
+impl Ctx<'_> {
+    /// LM on the pose from `q` (in place); true when the pose is reached.
+    fn polish(&self, w: &mut Work, q: &mut [f64]) -> Result<bool> {
+        let out = refine_checked(
+            self.robot,
+            self.goal,
+            q,
+            &self.refine,
+            &mut w.refine,
+            self.deadline,
+        )?;
+        w.lm_iterations += out.iterations;
+        Ok(out.converged)
+    }
+
+    /// Whether `q` keeps the required clearance (exact).
+    fn clear(&self, w: &mut Work, q: &[f64]) -> bool {
+        self.model.pose(self.robot, q, &mut w.coll);
+        self.model
+            .closest(&mut w.coll, self.model.clearance())
+            .is_none()
+    }
+
+    fn expired(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() >= d)
+    }
+
+    /// Null-space repair of a reached pose in collision (redundant robots); true when `q`
+    /// ends reached and clear.
+    fn repair(&self, w: &mut Work, q: &mut [f64]) -> Result<bool> {
+        let n = self.robot.dof();
+        let rows = 6 * self.robot.end_effectors().len();
+        if n <= rows {
+            return Ok(false);
+        }
+        let mut g = vec![0.0; n];
+        for _ in 0..self.cfg.repair_steps {
+            if self.expired() {
+                return Ok(false);
+            }
+            self.model.pose(self.robot, q, &mut w.coll);
+            let Some(c) = self.model.closest(&mut w.coll, self.target) else {
+                return Ok(true);
+            };
+            g.fill(0.0);
+            self.model
+                .add_gradient(self.robot, &w.coll, &c, 1.0, &mut g);
+            let jac = self.robot.jacobian(q)?;
+            let pinv = match jac.clone().pseudo_inverse(1e-9) {
+                Ok(p) => p,
+                Err(_) => return Ok(false),
+            };
+            let gv = DVector::from_column_slice(&g);
+            let gn = &gv - &pinv * (&jac * &gv);
+            let gain = gv.dot(&gn);
+            if !(gain > 1e-12) {
+                return Ok(false);
+            }
+            // First order: d grows by gain · s for the step s · gn.
+            let need = self.target - c.distance + 0.25 * self.target.max(1e-9);
+            let mut step = gn * (need / gain);
+            let norm = step.norm();
+            if norm > 0.5 {
+                step *= 0.5 / norm;
+            }
+            for (v, s) in q.iter_mut().zip(step.iter()) {
+                *v += s;
+            }
+            self.robot.clamp_to_limits(q);
+            if !self.polish(w, q)? {
+                return Ok(false);
+            }
+        }
+        Ok(self.clear(w, q))
+    }
+
+    /// LM from `q`, then the clearance check and, if needed, the repair; true when `q` is an
+    /// answer.
+    fn attempt(&self, w: &mut Work, q: &mut [f64]) -> Result<bool> {
+        if !self.polish(w, q)? {
+            return Ok(false);
+        }
+        if self.clear(w, q) {
+            return Ok(true);
+        }
+        self.repair(w, q)
+    }
+}
+
+/// The swarm's objective: the pose fitness plus the weighted clearance violation.
+struct PenaltyObjective<'a, 'b> {
+    pose: &'b PoseObjective<'a>,
+    ctx: &'b Ctx<'a>,
+}
+
+struct PenaltyWorkspace {
+    pose: PoseWorkspace,
+    coll: CollisionWorkspace,
+}
+
+impl PenaltyObjective<'_, '_> {
+    fn penalty(&self, ws: &mut CollisionWorkspace, x: &[f64]) -> f64 {
+        let m = self.ctx.model;
+        m.pose(self.ctx.robot, x, ws);
+        match m.closest(ws, self.ctx.target) {
+            None => 0.0,
+            Some(c) => self.ctx.cfg.penalty_weight * (self.ctx.target - c.distance).min(1e6),
+        }
+    }
+}
+
+impl Objective for PenaltyObjective<'_, '_> {
+    type Workspace = PenaltyWorkspace;
+
+    fn dim(&self) -> usize {
+        self.pose.dim()
+    }
+    fn lower(&self) -> &[f64] {
+        self.pose.lower()
+    }
+    fn upper(&self) -> &[f64] {
+        self.pose.upper()
+    }
+    fn workspace(&self) -> PenaltyWorkspace {
+        PenaltyWorkspace {
+            pose: self.pose.workspace(),
+            coll: self.ctx.model.workspace(self.ctx.robot),
+        }
+    }
+    fn evaluate(&self, ws: &mut PenaltyWorkspace, xs: &[f64], out: &mut [f64]) {
+        self.pose.evaluate(&mut ws.pose, xs, out);
+        let d = self.dim();
+        for (x, o) in xs.chunks_exact(d).zip(out.iter_mut()) {
+            *o += self.penalty(&mut ws.coll, x);
+        }
+    }
+    fn goal_reached(&self, ws: &mut PenaltyWorkspace, x: &[f64], _f: f64) -> bool {
+        self.pose.report(&mut ws.pose, x).success && {
+            let m = self.ctx.model;
+            m.pose(self.ctx.robot, x, &mut ws.coll);
+            m.closest(&mut ws.coll, m.clearance()).is_none()
+        }
+    }
+}
+
+/// The memetic step: LM on the swarm's best, repaired when it lands in collision.
+struct RepairPolish<'a, 'b> {
+    ctx: &'b Ctx<'a>,
+    work: &'b mut Work,
+}
+
+impl<'a, 'b> Polish<PenaltyObjective<'a, 'b>> for RepairPolish<'a, '_> {
+    fn every(&self) -> Option<usize> {
+        Some(self.ctx.cfg.polish_every)
+    }
+    fn polish(
+        &mut self,
+        obj: &PenaltyObjective<'a, 'b>,
+        ws: &mut PenaltyWorkspace,
+        x: &mut [f64],
+    ) -> f64 {
+        if self.ctx.attempt(self.work, x).is_err() {
+            return f64::INFINITY;
+        }
+        let mut f = [0.0];
+        obj.evaluate(ws, x, &mut f);
+        f[0]
+    }
+}
+
+/// Solves `goal` for `robot` keeping the clearance of `model`, with the tolerances, time
+/// budget, start point (`near`) and LM constants of `solver`, from `seed`.
+pub fn solve_collision_free(
+    robot: &Robot,
+    goal: &Goal,
+    model: &CollisionModel,
+    solver: &SolverConfig,
+    cfg: &CollisionSolveConfig,
+    seed: u64,
+) -> Result<CollisionSolveReport> {
+    let start = Instant::now();
+    goal.check(robot)?;
+    if let Some(near) = &solver.near {
+        robot.check_joints(near, false)?;
+    }
+    if !(cfg.margin_fraction.is_finite() && cfg.margin_fraction >= 0.0)
+        || !(cfg.penalty_weight.is_finite() && cfg.penalty_weight > 0.0)
+        || cfg.swarm_size == 0
+        || cfg.polish_every == 0
+        || cfg.max_rounds == 0
+    {
+        return Err(Error::InvalidConfig(
+            "collision solver: margin_fraction ≥ 0, penalty_weight > 0, swarm_size, polish_every and max_rounds ≥ 1".into(),
+        ));
+    }
+    let mut r = solver.refine.clone();
+    r.orientation_tolerance = solver.tolerances.orientation_rad;
+    r.position_tolerance = Some(solver.tolerances.position_in(robot.unit()));
+    let refine = r.check()?;
+    let deadline = solver
+        .timeout_ms
+        .map(|ms| start + Duration::from_secs_f64(ms * 1e-3));
+    let ctx = Ctx {
+        robot,
+        goal,
+        model,
+        refine,
+        cfg,
+        target: model.clearance() + cfg.margin_fraction * robot.reach(),
+        deadline,
+    };
+    let mut work = Work {
+        refine: RefineWorkspace::new(robot),
+        coll: model.workspace(robot),
+        lm_iterations: 0,
+    };
+    let pose_obj = PoseObjective::new(
+        robot,
+        goal.clone(),
+        solver.lambda_m_per_rad,
+        solver.tolerances,
+    )?;
+    let mut q = solver.near.clone().unwrap_or_else(|| robot.middle());
+    let mut found = ctx.attempt(&mut work, &mut q)?;
+    let (mut iterations, mut evaluations, mut rounds) = (0usize, 0u64, 0usize);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (lo, hi) = (robot.lower(), robot.upper());
+    let mut best_q = q.clone();
+    while !found && rounds < cfg.max_rounds && !ctx.expired() {
+        rounds += 1;
+        if cfg.algorithm == CollisionAlgorithm::Hybrid {
+            let sc = crate::pso::SwarmConfig {
+                swarm_size: cfg.swarm_size,
+                iterations: cfg.swarm_iterations,
+                max_time_ms: deadline.map(|d| {
+                    (d.saturating_duration_since(Instant::now()).as_millis() as u64).max(1)
+                }),
+                ..solver.swarm.clone()
+            };
+            let obj = PenaltyObjective {
+                pose: &pose_obj,
+                ctx: &ctx,
+            };
+            let mut polish = RepairPolish {
+                ctx: &ctx,
+                work: &mut work,
+            };
+            let out = Swarm::new(sc.check()?).run(
+                &obj,
+                crate::seed::derive(seed, rounds as u64),
+                &mut NoObserver,
+                &mut polish,
+            )?;
+            iterations += out.iterations;
+            evaluations += out.evaluations;
+            q.copy_from_slice(&out.best);
+            let mut pw = obj.workspace();
+            if obj.goal_reached(&mut pw, &q, out.best_fitness) {
+                found = true;
+                break;
+            }
+            best_q.copy_from_slice(&out.best);
+        }
+        for (j, v) in q.iter_mut().enumerate() {
+            *v = if hi[j] > lo[j] {
+                rng.random_range(lo[j]..=hi[j])
+            } else {
+                lo[j]
+            };
+        }
+        found = ctx.attempt(&mut work, &mut q)?;
+    }
+    if !found && cfg.algorithm == CollisionAlgorithm::Hybrid && rounds > 0 {
+        q.copy_from_slice(&best_q);
+    }
+    let mut pws = pose_obj.workspace();
+    let pr = pose_obj.report(&mut pws, &q);
+    let clearance = model.check(robot, &q, &mut work.coll)?;
+    let success = pr.success && clearance.collision_free;
+    let stop = if success {
+        "goal_reached"
+    } else if ctx.expired() {
+        "timeout"
+    } else {
+        "attempts_exhausted"
+    };
+    let solve = SolveReport {
+        joints: q,
+        success,
+        position_error: pr.position_error,
+        orientation_error: pr.orientation_error,
+        iterations,
+        last_improvement: 0,
+        refine_iterations: work.lm_iterations,
+        evaluations: evaluations + work.lm_iterations as u64,
+        time_us: start.elapsed().as_secs_f64() * 1e6,
+        stop: stop.into(),
+        algorithm: match cfg.algorithm {
+            CollisionAlgorithm::Hybrid => "collision-hybrid".into(),
+            CollisionAlgorithm::Lm => "collision-lm".into(),
+        },
+        seed,
+        solutions: Vec::new(),
+    };
+    Ok(CollisionSolveReport { solve, clearance })
+}
