@@ -24,8 +24,9 @@ pub struct CollisionArgs {
     /// The allowed-collision file: read if it exists, else computed and written there.
     #[arg(long)]
     pub allowed_collisions: Option<PathBuf>,
-    /// Collision search: hybrid (swarm + LM, default) or lm (LM restarts alone).
-    #[arg(long, default_value = "hybrid", value_parser = ["hybrid", "lm"])]
+    /// Collision search: lm (LM restarts with verification and repair, default) or hybrid
+    /// (free-space restarts and a penalised memetic swarm).
+    #[arg(long, default_value = "lm", value_parser = ["lm", "hybrid"])]
     pub collision_algorithm: String,
 }
 

@@ -9,11 +9,13 @@
 //!    along the clearance gradient projected into the null space of the task Jacobian (they
 //!    leave the pose unchanged to first order), each followed by an LM re-polish, until the
 //!    clearance holds or the projected gradient vanishes.
-//! 2. Then rounds until a verified answer or the time budget: (`hybrid`) a short swarm on the
-//!    pose fitness plus `penalty_weight · max(0, clearance + margin − d_min)` whose global best is
-//!    polished by LM every few iterations and stops as soon as a polished point passes the exact
-//!    check; after it, one LM from a seeded random start; (`lm`) LM from seeded random starts
-//!    only (each repaired and verified the same way) — the baseline that gives the swarm's share.
+//! 2. Then restarts until a verified answer or the time budget. `hybrid`: LM from seeded random
+//!    starts drawn until the start is itself clear (free-space starts, up to `start_draws`
+//!    draws), and after every `swarm_every` failed restarts a short swarm on the pose fitness
+//!    plus `penalty_weight · max(0, clearance + margin − d_min)`, whose global best is polished
+//!    (LM, repair) every `polish_every` iterations and which stops as soon as a polished point
+//!    passes the exact check. `lm`: LM from seeded uniform random starts only (each repaired
+//!    and verified the same way) — the baseline.
 //!
 //! Success is the pose within the tolerances, the joints inside the limits and every checked
 //! pair at least `clearance` apart, all measured on the returned joints.
@@ -36,10 +38,11 @@ use std::time::{Duration, Instant};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum CollisionAlgorithm {
-    /// LM from the start, then rounds of a penalised memetic swarm and LM restarts.
-    #[default]
+    /// LM from the start, then free-space LM restarts and rounds of a penalised memetic swarm.
     Hybrid,
-    /// LM from the start, then LM from seeded random starts only.
+    /// LM from the start, then LM from seeded random starts only (the default: it measured
+    /// better on the shipped scenes, see `docs/collision.md`).
+    #[default]
     Lm,
 }
 
@@ -64,19 +67,25 @@ pub struct CollisionSolveConfig {
     pub polish_every: usize,
     /// Largest number of rounds.
     pub max_rounds: usize,
+    /// `hybrid`: draws per restart to find a start that is itself clear (free-space starts).
+    pub start_draws: usize,
+    /// `hybrid`: a swarm round after every this many failed restarts.
+    pub swarm_every: usize,
 }
 
 impl Default for CollisionSolveConfig {
     fn default() -> Self {
         CollisionSolveConfig {
-            algorithm: CollisionAlgorithm::Hybrid,
+            algorithm: CollisionAlgorithm::Lm,
             margin_fraction: 0.002,
             penalty_weight: 1.0,
             repair_steps: 8,
             swarm_size: 20,
-            swarm_iterations: 30,
-            polish_every: 5,
-            max_rounds: 1000,
+            swarm_iterations: 20,
+            polish_every: 10,
+            max_rounds: 100_000,
+            start_draws: 32,
+            swarm_every: 16,
         }
     }
 }
@@ -337,9 +346,12 @@ pub fn solve_collision_free(
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (lo, hi) = (robot.lower(), robot.upper());
     let mut best_q = q.clone();
+    let hybrid = cfg.algorithm == CollisionAlgorithm::Hybrid;
+    let mut swarm_rounds = 0usize;
     while !found && rounds < cfg.max_rounds && !ctx.expired() {
         rounds += 1;
-        if cfg.algorithm == CollisionAlgorithm::Hybrid {
+        if hybrid && cfg.swarm_every > 0 && rounds % cfg.swarm_every == 0 {
+            swarm_rounds += 1;
             let sc = crate::pso::SwarmConfig {
                 swarm_size: cfg.swarm_size,
                 iterations: cfg.swarm_iterations,
@@ -358,7 +370,7 @@ pub fn solve_collision_free(
             };
             let out = Swarm::new(sc.check()?).run(
                 &obj,
-                crate::seed::derive(seed, rounds as u64),
+                crate::seed::derive(seed, swarm_rounds as u64),
                 &mut NoObserver,
                 &mut polish,
             )?;
@@ -370,18 +382,28 @@ pub fn solve_collision_free(
                 found = true;
                 break;
             }
-            best_q.copy_from_slice(&out.best);
+            continue;
         }
-        for (j, v) in q.iter_mut().enumerate() {
-            *v = if hi[j] > lo[j] {
-                rng.random_range(lo[j]..=hi[j])
-            } else {
-                lo[j]
-            };
+        // A seeded random start; the hybrid draws until the start itself is clear, so LM
+        // begins in free space, near a collision-free branch.
+        for draw in 0..if hybrid { cfg.start_draws.max(1) } else { 1 } {
+            for (j, v) in q.iter_mut().enumerate() {
+                *v = if hi[j] > lo[j] {
+                    rng.random_range(lo[j]..=hi[j])
+                } else {
+                    lo[j]
+                };
+            }
+            if !hybrid || draw + 1 == cfg.start_draws || ctx.clear(&mut work, &q) {
+                break;
+            }
         }
         found = ctx.attempt(&mut work, &mut q)?;
+        if !found {
+            best_q.copy_from_slice(&q);
+        }
     }
-    if !found && cfg.algorithm == CollisionAlgorithm::Hybrid && rounds > 0 {
+    if !found && rounds > 0 {
         q.copy_from_slice(&best_q);
     }
     let mut pws = pose_obj.workspace();
