@@ -1,6 +1,8 @@
 //! Collision geometry, scenes, allowed-collision sets, clearance queries and the
 //! collision-free solver.
 
+#![allow(clippy::unwrap_used)]
+
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 use swarmik::collision::{

@@ -74,6 +74,8 @@ pub struct CollisionBenchReport {
     pub reached_in_collision: usize,
     /// The returned joint vectors, in case order.
     pub joints: Vec<Vec<f64>>,
+    /// Whether the solver called each answer a success, in case order.
+    pub claims: Vec<bool>,
 }
 
 impl CollisionBenchReport {
@@ -149,5 +151,6 @@ where
         false_successes,
         reached_in_collision: in_collision,
         joints,
+        claims,
     })
 }

@@ -265,12 +265,11 @@ impl RobotGeometry {
     /// The capsules of a robot file's rows with `collision = { radius = R }` (the robot built
     /// from that file by [`RobotFile::build`]).
     pub fn from_robot_file(file: &RobotFile, robot: &Robot) -> Result<RobotGeometry> {
-        let rows: Vec<(String, Option<String>, &crate::robots::RowSpec)> = if file.chains.is_empty()
-        {
+        let rows: Vec<(String, &crate::robots::RowSpec)> = if file.chains.is_empty() {
             file.joints
                 .iter()
                 .enumerate()
-                .map(|(i, r)| (format!("chain_{}", i + 1), None, r))
+                .map(|(i, r)| (format!("chain_{}", i + 1), r))
                 .collect()
         } else {
             file.chains
@@ -279,14 +278,14 @@ impl RobotGeometry {
                     c.joints
                         .iter()
                         .enumerate()
-                        .map(move |(i, r)| (format!("{}_{}", c.name, i + 1), None, r))
+                        .map(move |(i, r)| (format!("{}_{}", c.name, i + 1), r))
                 })
                 .collect()
         };
         let mut bodies = Vec::new();
         let mut body_of_segment: HashMap<usize, usize> = HashMap::new();
         let mut specs: Vec<(usize, f64, String)> = Vec::new();
-        for (default_name, _, row) in rows {
+        for (default_name, row) in rows {
             let Some(c) = &row.collision else { continue };
             let name = row.name.clone().unwrap_or(default_name);
             let matches: Vec<usize> = robot

@@ -139,8 +139,11 @@ impl ShapeSpec {
     }
 }
 
+/// Vertices and triangles (vertex indices) of a mesh file.
+type MeshData = (Vec<[f64; 3]>, Vec<[u32; 3]>);
+
 /// Reads the vertices and triangles of an STL (ASCII or binary) or OBJ file.
-fn read_mesh(path: &Path, what: &str) -> Result<(Vec<[f64; 3]>, Vec<[u32; 3]>)> {
+fn read_mesh(path: &Path, what: &str) -> Result<MeshData> {
     let shown = path.display();
     let ext = path
         .extension()

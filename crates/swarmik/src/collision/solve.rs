@@ -173,7 +173,7 @@ impl Ctx<'_> {
             let gv = DVector::from_column_slice(&g);
             let gn = &gv - &pinv * (&jac * &gv);
             let gain = gv.dot(&gn);
-            if !(gain > 1e-12) {
+            if gain.is_nan() || gain <= 1e-12 {
                 return Ok(false);
             }
             // First order: d grows by gain · s for the step s · gn.
@@ -303,12 +303,11 @@ pub fn solve_collision_free(
     if let Some(near) = &solver.near {
         robot.check_joints(near, false)?;
     }
-    if !(cfg.margin_fraction.is_finite() && cfg.margin_fraction >= 0.0)
-        || !(cfg.penalty_weight.is_finite() && cfg.penalty_weight > 0.0)
-        || cfg.swarm_size == 0
-        || cfg.polish_every == 0
-        || cfg.max_rounds == 0
-    {
+    let finite_ok = cfg.margin_fraction.is_finite()
+        && cfg.margin_fraction >= 0.0
+        && cfg.penalty_weight.is_finite()
+        && cfg.penalty_weight > 0.0;
+    if !finite_ok || cfg.swarm_size == 0 || cfg.polish_every == 0 || cfg.max_rounds == 0 {
         return Err(Error::InvalidConfig(
             "collision solver: margin_fraction ≥ 0, penalty_weight > 0, swarm_size, polish_every and max_rounds ≥ 1".into(),
         ));
