@@ -13,7 +13,7 @@ use swarmik::collision::bench::{
 };
 use swarmik::collision::solve_collision_free;
 use swarmik::goal::Goal;
-use swarmik::solve::SolverConfig;
+use swarmik::ik::solve::SolverConfig;
 
 /// Runs the collision benchmark on the one URDF robot of `a`.
 pub fn run(a: &BenchArgs) -> Result<ExitCode> {
@@ -58,7 +58,7 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode> {
         let mut overrides = toml::Table::new();
         for kv in &a.set {
             let (k, v) = crate::cmd_solve::split_setting(kv)?;
-            swarmik::solve::set_path(&mut overrides, k, v)?;
+            swarmik::ik::solve::set_path(&mut overrides, k, v)?;
         }
         let mut sc = SolverConfig::from_overrides(overrides)?;
         sc.tolerances.position_m = tol;

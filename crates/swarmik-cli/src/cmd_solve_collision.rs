@@ -10,7 +10,7 @@ use std::io::{BufRead, Write};
 use std::process::ExitCode;
 use swarmik::collision::{solve_collision_free, CollisionModel, CollisionSolveReport};
 use swarmik::goal::Goal;
-use swarmik::solve::Solver;
+use swarmik::ik::solve::Solver;
 use swarmik::Robot;
 
 fn report_json(robot: &Robot, r: &CollisionSolveReport) -> Value {
@@ -30,6 +30,9 @@ pub fn run(
     model: &CollisionModel,
 ) -> Result<ExitCode> {
     let cfg = a.collision.solve_config();
+    if solver.config().solutions != 1 {
+        bail!("--solutions is not supported with collision checks yet (give one solution)");
+    }
     if let Some(path) = &a.targets {
         let file =
             std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -133,10 +136,10 @@ fn print_human(robot: &Robot, model: &CollisionModel, r: &CollisionSolveReport) 
         .iter()
         .zip(robot.joints())
         .map(|(v, j)| match j.kind {
-            swarmik::kinematics::JointKind::Revolute => {
+            swarmik::model::JointKind::Revolute => {
                 format!("{}={:.6}°", j.name, v.to_degrees())
             }
-            swarmik::kinematics::JointKind::Prismatic => {
+            swarmik::model::JointKind::Prismatic => {
                 format!("{}={:.6}{}", j.name, v, robot.unit())
             }
         })

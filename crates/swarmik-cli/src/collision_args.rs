@@ -36,13 +36,13 @@ pub fn load_geometry(a: &RobotArgs, robot: &Robot) -> Result<RobotGeometry> {
     if a.robot.to_ascii_lowercase().ends_with(".urdf") {
         return Ok(RobotGeometry::from_urdf_file(&a.robot, robot)?);
     }
-    let text = match swarmik::robots::BUILTIN.iter().find(|(n, _)| *n == a.robot) {
+    let text = match swarmik::model::BUILTIN.iter().find(|(n, _)| *n == a.robot) {
         Some((_, t)) => t.to_string(),
         None => {
             std::fs::read_to_string(&a.robot).with_context(|| format!("cannot read {}", a.robot))?
         }
     };
-    let file = swarmik::robots::RobotFile::parse(&text, &a.robot)?;
+    let file = swarmik::model::RobotFile::parse(&text, &a.robot)?;
     Ok(RobotGeometry::from_robot_file(&file, robot)?)
 }
 

@@ -10,7 +10,7 @@ use swarmik::collision::{
     CollisionSolveConfig, Placement, RobotGeometry, Scene,
 };
 use swarmik::goal::Goal;
-use swarmik::solve::SolverConfig;
+use swarmik::ik::SolverConfig;
 use swarmik::{Error, Robot};
 
 fn repo() -> PathBuf {
@@ -19,14 +19,14 @@ fn repo() -> PathBuf {
 
 fn ur5() -> (Robot, RobotGeometry) {
     let path = repo().join("robots/urdf/ur5_collision.urdf");
-    let robot = swarmik::urdf::from_file(&path, "base_link", &["tool0"]).unwrap();
+    let robot = swarmik::model::urdf::from_file(&path, "base_link", &["tool0"]).unwrap();
     let geometry = RobotGeometry::from_urdf_file(&path, &robot).unwrap();
     (robot, geometry)
 }
 
 fn panda() -> (Robot, RobotGeometry) {
     let path = repo().join("robots/urdf/panda7_collision.urdf");
-    let robot = swarmik::urdf::from_file(&path, "base_link", &["flange"]).unwrap();
+    let robot = swarmik::model::urdf::from_file(&path, "base_link", &["flange"]).unwrap();
     let geometry = RobotGeometry::from_urdf_file(&path, &robot).unwrap();
     (robot, geometry)
 }
@@ -133,7 +133,7 @@ fn sphere_distances_are_exact_and_penetration_is_negative() {
       <joint name="q" type="prismatic"><parent link="base"/><child link="arm"/>
         <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
     </robot>"#;
-    let robot = swarmik::urdf::from_str(text, "base", &["arm"]).unwrap();
+    let robot = swarmik::model::urdf::from_str(text, "base", &["arm"]).unwrap();
     let g = RobotGeometry::from_urdf_str(text, Path::new("."), &robot).unwrap();
     let st =
         "[[obstacle]]\nname = \"ball\"\nshape = \"sphere\"\nsize = [0.2]\nxyz = [1.0, 0.0, 0.0]\n";
@@ -162,7 +162,7 @@ type = "revolute"
 a = 0.4
 collision = { radius = 0.04 }
 "#;
-    let file = swarmik::robots::RobotFile::parse(text, "two").unwrap();
+    let file = swarmik::model::RobotFile::parse(text, "two").unwrap();
     let robot = file.build().unwrap();
     let g = RobotGeometry::from_robot_file(&file, &robot).unwrap();
     assert_eq!(g.bodies.len(), 2);
@@ -242,7 +242,7 @@ fn one_ball_robot() -> (Robot, RobotGeometry) {
       <joint name="q" type="prismatic"><parent link="base"/><child link="tip"/>
         <axis xyz="0 0 1"/><limit lower="-1" upper="3" effort="1" velocity="1"/></joint>
     </robot>"#;
-    let robot = swarmik::urdf::from_str(text, "base", &["tip"]).unwrap();
+    let robot = swarmik::model::urdf::from_str(text, "base", &["tip"]).unwrap();
     let g = RobotGeometry::from_urdf_str(text, Path::new("."), &robot).unwrap();
     (robot, g)
 }
@@ -343,7 +343,7 @@ fn bad_urdf_geometry_names_the_link() {
       <joint name="q" type="revolute"><parent link="base"/><child link="arm"/>
         <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
     </robot>"#;
-    let robot = swarmik::urdf::from_str(text, "base", &["arm"]).unwrap();
+    let robot = swarmik::model::urdf::from_str(text, "base", &["arm"]).unwrap();
     let e = message(RobotGeometry::from_urdf_str(text, Path::new("."), &robot).unwrap_err());
     assert!(
         e.contains("link `arm` collision 1") && e.contains("box size along y"),
@@ -419,7 +419,7 @@ fn solve_many(
     n: usize,
 ) -> usize {
     let cases = swarmik::collision::bench::make_collision_free_cases(robot, model, n, 11).unwrap();
-    let mut sc = SolverConfig::for_algorithm("hybrid").unwrap();
+    let mut sc = SolverConfig::default();
     sc.timeout_ms = Some(200.0);
     let cfg = CollisionSolveConfig {
         algorithm,

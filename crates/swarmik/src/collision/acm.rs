@@ -26,7 +26,7 @@ use super::bodies::RobotGeometry;
 use super::check::CollisionModel;
 use super::scene::Scene;
 use crate::error::{Error, Result};
-use crate::kinematics::Robot;
+use crate::model::Robot;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};

@@ -7,7 +7,8 @@
 use super::check::CollisionModel;
 use crate::bench_ik::{run_cases, BenchIkConfig, BenchIkReport, IkCase};
 use crate::error::{Error, Result};
-use crate::kinematics::{FkWorkspace, Frame, Robot};
+use crate::kinematics::FkWorkspace;
+use crate::model::{Frame, Robot};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Duration;

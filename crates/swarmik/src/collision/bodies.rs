@@ -15,8 +15,7 @@
 
 use super::geometry::{isometry_xyz_rpy, ShapeSpec};
 use crate::error::{Error, Result};
-use crate::kinematics::Robot;
-use crate::robots::RobotFile;
+use crate::model::{Robot, RobotFile};
 use nalgebra::Isometry3;
 use parry3d_f64::shape::SharedShape;
 use std::collections::HashMap;
@@ -128,7 +127,7 @@ impl RobotGeometry {
         self.bodies.iter().position(|b| b.name == name)
     }
 
-    /// The geometry of a robot built from the URDF text `text` by [`crate::urdf`]; mesh file
+    /// The geometry of a robot built from the URDF text `text` by [`crate::model::urdf`]; mesh file
     /// names are resolved against `dir` (the URDF's directory).
     pub fn from_urdf_str(text: &str, dir: &Path, robot: &Robot) -> Result<RobotGeometry> {
         let urdf = urdf_rs::read_from_string(text)
@@ -174,8 +173,8 @@ impl RobotGeometry {
                 if j.joint_type != urdf_rs::JointType::Fixed {
                     return None;
                 }
-                let o = crate::kinematics::Frame::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0)
-                    .to_isometry();
+                let o =
+                    crate::model::Frame::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0).to_isometry();
                 offset = o * offset;
                 cur = j.parent.link.as_str();
             }
@@ -265,7 +264,7 @@ impl RobotGeometry {
     /// The capsules of a robot file's rows with `collision = { radius = R }` (the robot built
     /// from that file by [`RobotFile::build`]).
     pub fn from_robot_file(file: &RobotFile, robot: &Robot) -> Result<RobotGeometry> {
-        let rows: Vec<(String, &crate::robots::RowSpec)> = if file.chains.is_empty() {
+        let rows: Vec<(String, &crate::model::RowSpec)> = if file.chains.is_empty() {
             file.joints
                 .iter()
                 .enumerate()

@@ -12,7 +12,8 @@ use super::acm::AllowedCollisions;
 use super::bodies::{Placement, RobotGeometry};
 use super::scene::Scene;
 use crate::error::{Error, Result};
-use crate::kinematics::{FkWorkspace, Frame, Motion, Robot};
+use crate::kinematics::FkWorkspace;
+use crate::model::{Frame, Motion, Robot};
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::query::Contact;
 use parry3d_f64::shape::{Capsule, Shape};
@@ -375,7 +376,7 @@ impl CollisionModel {
         q: &[f64],
         ws: &mut CollisionWorkspace,
     ) -> Result<ClearanceReport> {
-        robot.check_joints(q, true)?;
+        robot.check_joints_ignoring_limits(q)?;
         self.pose(robot, q, ws);
         Ok(self.report(ws))
     }

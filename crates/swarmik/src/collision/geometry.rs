@@ -257,5 +257,5 @@ pub fn isometry_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3], what: &str) -> Result<Isom
             format!("origin is not finite (xyz {xyz:?}, rpy {rpy:?})"),
         );
     }
-    Ok(crate::kinematics::Frame::from_xyz_rpy(xyz, rpy).to_isometry())
+    Ok(crate::model::Frame::from_xyz_rpy(xyz, rpy).to_isometry())
 }

@@ -11,7 +11,7 @@
 //!   <joint name="q" type="revolute"><parent link="base"/><child link="arm"/>
 //!     <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
 //! </robot>"#;
-//! let robot = swarmik::urdf::from_str(text, "base", &["arm"])?;
+//! let robot = swarmik::model::urdf::from_str(text, "base", &["arm"])?;
 //! let geometry = RobotGeometry::from_urdf_str(text, std::path::Path::new("."), &robot)?;
 //! let scene_text = "[[obstacle]]\nname = \"ball\"\nshape = \"sphere\"\nsize = [0.1]\nxyz = [0.0, 0.4, 0.0]\n";
 //! let scene = Scene::from_str(scene_text, "scene", std::path::Path::new("."), robot.unit(), &geometry)?;

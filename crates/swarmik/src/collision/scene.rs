@@ -18,7 +18,7 @@
 use super::bodies::RobotGeometry;
 use super::geometry::{isometry_xyz_rpy, ShapeSpec};
 use crate::error::{Error, Result};
-use crate::kinematics::LengthUnit;
+use crate::model::LengthUnit;
 use nalgebra::{Isometry3, Point3};
 use parry3d_f64::shape::SharedShape;
 use serde::{Deserialize, Serialize};

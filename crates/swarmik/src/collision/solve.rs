@@ -23,11 +23,11 @@
 use super::check::{ClearanceReport, CollisionModel, CollisionWorkspace};
 use crate::error::{Error, Result};
 use crate::goal::Goal;
-use crate::kinematics::Robot;
-use crate::objective::{PoseObjective, PoseWorkspace};
+use crate::ik::{PoseObjective, PoseWorkspace, SolveReport, SolverConfig};
+use crate::lm::{refine_unchecked, RefineWorkspace, ValidRefineConfig};
+use crate::model::Robot;
 use crate::pso::{NoObserver, Objective, Polish, Swarm};
-use crate::refine::{refine_checked, RefineWorkspace, ValidRefineConfig};
-use crate::solve::{SolveReport, SolverConfig};
+use crate::stop::StopReason;
 use nalgebra::DVector;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -121,7 +121,7 @@ struct Work {
 impl Ctx<'_> {
     /// LM on the pose from `q` (in place); true when the pose is reached.
     fn polish(&self, w: &mut Work, q: &mut [f64]) -> Result<bool> {
-        let out = refine_checked(
+        let out = refine_unchecked(
             self.robot,
             self.goal,
             q,
@@ -301,7 +301,7 @@ pub fn solve_collision_free(
     let start = Instant::now();
     goal.check(robot)?;
     if let Some(near) = &solver.near {
-        robot.check_joints(near, false)?;
+        robot.check_joints(near)?;
     }
     let finite_ok = cfg.margin_fraction.is_finite()
         && cfg.margin_fraction >= 0.0
@@ -312,10 +312,7 @@ pub fn solve_collision_free(
             "collision solver: margin_fraction ≥ 0, penalty_weight > 0, swarm_size, polish_every and max_rounds ≥ 1".into(),
         ));
     }
-    let mut r = solver.refine.clone();
-    r.orientation_tolerance = solver.tolerances.orientation_rad;
-    r.position_tolerance = Some(solver.tolerances.position_in(robot.unit()));
-    let refine = r.check()?;
+    let refine = solver.refine.check()?.with_tolerances(solver.tolerances)?;
     let deadline = solver
         .timeout_ms
         .map(|ms| start + Duration::from_secs_f64(ms * 1e-3));
@@ -410,11 +407,11 @@ pub fn solve_collision_free(
     let clearance = model.check(robot, &q, &mut work.coll)?;
     let success = pr.success && clearance.collision_free;
     let stop = if success {
-        "goal_reached"
+        StopReason::GoalReached
     } else if ctx.expired() {
-        "timeout"
+        StopReason::Timeout
     } else {
-        "attempts_exhausted"
+        StopReason::AttemptsExhausted
     };
     let solve = SolveReport {
         joints: q,
@@ -426,10 +423,10 @@ pub fn solve_collision_free(
         refine_iterations: work.lm_iterations,
         evaluations: evaluations + work.lm_iterations as u64,
         time_us: start.elapsed().as_secs_f64() * 1e6,
-        stop: stop.into(),
+        stop,
         algorithm: match cfg.algorithm {
-            CollisionAlgorithm::Hybrid => "collision-hybrid".into(),
-            CollisionAlgorithm::Lm => "collision-lm".into(),
+            CollisionAlgorithm::Hybrid => crate::ik::Algorithm::Hybrid,
+            CollisionAlgorithm::Lm => crate::ik::Algorithm::Lm,
         },
         seed,
         solutions: Vec::new(),
