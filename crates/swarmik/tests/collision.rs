@@ -419,8 +419,10 @@ fn solve_many(
     n: usize,
 ) -> usize {
     let cases = swarmik::collision::bench::make_collision_free_cases(robot, model, n, 11).unwrap();
-    let mut sc = SolverConfig::default();
-    sc.timeout_ms = Some(200.0);
+    let sc = SolverConfig {
+        timeout_ms: Some(200.0),
+        ..Default::default()
+    };
     let cfg = CollisionSolveConfig {
         algorithm,
         ..Default::default()

@@ -65,7 +65,8 @@ pub struct CollisionSolveConfig {
     pub swarm_iterations: usize,
     /// LM polish of the swarm's best every this many iterations.
     pub polish_every: usize,
-    /// Largest number of rounds.
+    /// Largest number of restarts (and swarm rounds) after the first LM, whatever the time
+    /// budget.
     pub max_rounds: usize,
     /// `hybrid`: draws per restart to find a start that is itself clear (free-space starts).
     pub start_draws: usize,
@@ -83,7 +84,7 @@ impl Default for CollisionSolveConfig {
             swarm_size: 20,
             swarm_iterations: 20,
             polish_every: 10,
-            max_rounds: 100_000,
+            max_rounds: 2000,
             start_draws: 32,
             swarm_every: 16,
         }
