@@ -4,11 +4,14 @@
 mod args;
 mod batch;
 mod cmd_bench;
+mod cmd_bench_scene;
 mod cmd_experiment;
 mod cmd_fk;
 mod cmd_robots;
 mod cmd_solve;
+mod cmd_solve_collision;
 mod cmd_track;
+mod collision_args;
 mod output;
 mod targets;
 

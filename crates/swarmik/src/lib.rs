@@ -43,6 +43,7 @@
 
 pub mod analytic;
 pub mod bench_ik;
+pub mod collision;
 #[macro_use]
 pub mod simd;
 pub mod error;
