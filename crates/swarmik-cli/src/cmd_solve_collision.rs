@@ -84,11 +84,11 @@ pub fn run(
         }
         out.flush()?;
         return Ok(if errors > 0 {
-            ExitCode::from(1)
+            crate::output::exit(crate::output::EXIT_ERROR)
         } else if all_ok {
             ExitCode::SUCCESS
         } else {
-            ExitCode::from(2)
+            crate::output::exit(crate::output::EXIT_NOT_SOLVED)
         });
     }
     let goal: Goal = if let Some(j) = &a.target_joints {
@@ -117,7 +117,7 @@ pub fn run(
     Ok(if r.solve.success {
         ExitCode::SUCCESS
     } else {
-        ExitCode::from(2)
+        crate::output::exit(crate::output::EXIT_NOT_SOLVED)
     })
 }
 
@@ -167,7 +167,9 @@ fn print_human(robot: &Robot, model: &CollisionModel, r: &CollisionSolveReport) 
     }
     crate::outln!(
         "LM iterations {}, swarm iterations {}, time {:.1} µs",
-        s.refine_iterations, s.iterations, s.time_us
+        s.refine_iterations,
+        s.iterations,
+        s.time_us
     )?;
     Ok(())
 }

@@ -1,6 +1,6 @@
 //! Standard output and error, and the exit codes.
 //!
-//! Every result line goes through [`outln!`], which returns the write error instead of
+//! Every result line goes through `outln!`, which returns the write error instead of
 //! panicking as `println!` does. `main` ends quietly (exit 0) when the reader of standard output
 //! has gone (a closed pipe, e.g. `| head -1`), and prints one `error:` line with exit 1 for any
 //! other failed write (e.g. a full disk). Diagnostics on standard error ([`warn`]) never fail
@@ -37,7 +37,7 @@ macro_rules! outln {
     };
 }
 
-/// The body of [`outln!`].
+/// The body of `outln!`.
 pub fn write_line(args: std::fmt::Arguments<'_>) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     out.write_fmt(args)

@@ -75,7 +75,7 @@ pub enum Error {
         upper: f64,
     },
     /// A joint value beyond what the kinematics accept (see
-    /// [`crate::kinematics::robot::MAX_ANGLE_RAD`] and [`crate::kinematics::robot::MAX_REACH`]),
+    /// [`crate::model::robot::MAX_ANGLE_RAD`] and [`crate::model::robot::MAX_REACH`]),
     /// whatever the limits.
     #[error("joint {index} (`{name}`) = {value:e} is beyond the kinematics' bound ±{bound:e}")]
     BeyondBound {

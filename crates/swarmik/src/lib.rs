@@ -33,7 +33,7 @@
 //! * [`goal`] — goals, targets, tolerances and the one "target met" rule;
 //! * [`pso`] — the swarm engine, the paper's schedules (PSO1–PSO13), mutation (MuPSO);
 //! * [`lm`] — Levenberg–Marquardt refinement and restarts;
-//! * [`ik`] — the pose objective, the [`Solver`] and its algorithms, several solutions,
+//! * [`ik`](mod@ik) — the pose objective, the [`Solver`] and its algorithms, several solutions,
 //!   trajectories;
 //! * [`seed`] — the one seed derivation; [`stop`] — the one stop-reason enum;
 //! * [`bench_ik`] — the TRAC-IK benchmark protocol.

@@ -4,7 +4,7 @@
 //! A stream's seed is `mix(mix(master) ^ key)`, where `mix` is the SplitMix64 finaliser
 //! (Steele, Lea & Flood 2014) and the key names the stream:
 //!
-//! * [`derive`]: a stream by number `id` (the `i`-th target of a batch, the `i`-th pose of a
+//! * [`derive()`]: a stream by number `id` (the `i`-th target of a batch, the `i`-th pose of a
 //!   trajectory, a solver's internal rounds), key `id · 0xD6E8_FEB8_6659_FD93` (an odd
 //!   constant that spreads consecutive ids over the whole word);
 //! * [`derive_named`]: a stream by a canonical identity string (an experiment run), key

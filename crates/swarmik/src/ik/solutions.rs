@@ -1,6 +1,6 @@
 //! Several distinct IK solutions of one goal, and the solution nearest a given joint vector.
 //!
-//! [`find_solutions`] runs [`crate::refine`] from many seeded starts (the first at `near`, or
+//! [`find_solutions`] runs [`crate::lm::refine`] from many seeded starts (the first at `near`, or
 //! at the middle of the limits; then uniform random joint vectors), keeps the converged ones
 //! (inside the limits, within tolerance by FK) and drops duplicates: two solutions are the same
 //! when `max_j |Δq_j| ≤ distinct_threshold` (rad for revolute joints, robot length unit for

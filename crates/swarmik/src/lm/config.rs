@@ -1,11 +1,11 @@
-//! Settings of [`refine`](super::refine) and their checked form.
+//! Settings of [`refine`](super::refine())(super::refine) and their checked form.
 
 use crate::error::{Error, Result};
 use crate::goal::{ResolvedTolerances, Tolerances};
 use crate::model::Robot;
 use serde::{Deserialize, Serialize};
 
-/// Settings of [`refine`]. Check them once with [`RefineConfig::check`].
+/// Settings of [`refine`](super::refine()). Check them once with [`RefineConfig::check`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RefineConfig {
@@ -20,9 +20,9 @@ pub struct RefineConfig {
     pub initial_damping: f64,
     /// Smallest damping μ (keeps the rank-deficient systems of e.g. `stanford6` regular).
     pub min_damping: f64,
-    /// A run stops ([`RefineStop::DampingLimit`]) when μ grows beyond this.
+    /// A run stops ([`RefineStop::DampingLimit`](super::RefineStop::DampingLimit)) when μ grows beyond this.
     pub max_damping: f64,
-    /// A run stops ([`RefineStop::Stalled`]) when the cost has not fallen below
+    /// A run stops ([`RefineStop::Stalled`](super::RefineStop::Stalled)) when the cost has not fallen below
     /// `stall_ratio` times its value of `stall_iterations` iterations ago; 0 disables this.
     pub stall_iterations: usize,
     /// See `stall_iterations`; in `(0, 1)`.

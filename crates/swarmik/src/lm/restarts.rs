@@ -20,7 +20,7 @@ use super::refine::{outcome_at, refine_unchecked, RefineOutcome, RefineStop, Ref
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LmBudget {
-    /// Largest number of [`refine`] runs (≥ 1).
+    /// Largest number of [`refine`](super::refine()) runs (≥ 1).
     pub max_attempts: usize,
     /// Wall-clock limit; checked between attempts and every few iterations inside one. When it
     /// is hit the result depends on the machine's speed (otherwise it is deterministic).
@@ -66,7 +66,7 @@ pub struct LmReport {
     pub q: Vec<f64>,
     /// Whether `q` meets every tolerance (checked by FK).
     pub converged: bool,
-    /// Runs of [`refine`] started.
+    /// Runs of [`refine`](super::refine()) started.
     pub attempts: usize,
     /// LM iterations over all attempts.
     pub iterations: usize,

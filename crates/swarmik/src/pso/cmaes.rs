@@ -95,7 +95,7 @@ impl CmaesConfig {
                 )));
             }
         }
-        if self.max_time_ms.is_some_and(|t| !(t > 0.0)) {
+        if self.max_time_ms.is_some_and(|t| t.is_nan() || t <= 0.0) {
             return Err(Error::InvalidConfig(
                 "CMA-ES max_time_ms must be > 0".into(),
             ));
@@ -551,7 +551,8 @@ impl Cmaes {
         let mut core = CmaCore::new(d, c.max_population, c.tol_stagnation, c.tol_x);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut mean = vec![0.0; d];
-        let deadline = c.max_time_ms
+        let deadline = c
+            .max_time_ms
             .and_then(super::config::duration_from_ms)
             .and_then(|d| t0.checked_add(d));
         let (mut generations, mut restarts) = (0usize, 0usize);

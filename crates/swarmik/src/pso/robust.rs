@@ -159,7 +159,7 @@ impl RobustConfig {
                 self.velocity_clamp, self.min_sigma, self.max_sigma
             ));
         }
-        if self.max_time_ms.is_some_and(|t| !(t > 0.0)) {
+        if self.max_time_ms.is_some_and(|t| t.is_nan() || t <= 0.0) {
             return bad("max_time_ms must be > 0".into());
         }
         Ok(())
@@ -212,7 +212,8 @@ impl RobustSwarm {
         let mut core = CmaCore::new(d, nmax, c.tol_stagnation, c.tol_x);
         let mut st = State::new(d, nmax, c.archive_size);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let deadline = c.max_time_ms
+        let deadline = c
+            .max_time_ms
             .and_then(super::config::duration_from_ms)
             .and_then(|d| t0.checked_add(d));
         let (mut iterations, mut restarts) = (0usize, 0usize);
