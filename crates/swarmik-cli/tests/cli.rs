@@ -225,6 +225,8 @@ fn timeout_is_honoured_within_ten_percent() {
             "50",
             "--set",
             "hybrid.max_attempts=1000000",
+            "--set",
+            "hybrid.global_rounds=1000000",
             "--json",
         ]);
         let v = json(&stdout(&o));

@@ -13,13 +13,17 @@
 //! the one nearest the middle of its range with [`Lifts::Nearest`]), duplicates removed.
 //!
 //! ```
-//! use swarmik::analytic::{AnalyticIk, AnalyticOptions};
+//! use swarmik::analytic::{AnalyticIk, AnalyticOptions, Lifts};
 //! let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/urdf/ur5.urdf");
 //! let robot = swarmik::model::urdf::from_file(root, "base_link", &["tool0"]).unwrap();
 //! let ik = AnalyticIk::new(&robot).unwrap();
 //! let target = robot.fk(&[0.3, -1.2, 1.0, -0.5, 1.1, 0.2]).unwrap()[0];
-//! let set = ik.solve(&target, &AnalyticOptions::default());
-//! assert_eq!(set.solutions.len(), 8);
+//! // The UR5's joints turn ±2π: every in-range lift of the 8 branches (2⁶ each) ...
+//! let all = ik.solve(&target, &AnalyticOptions::default());
+//! assert_eq!(all.solutions.len(), 8 * 64);
+//! // ... or one lift per branch.
+//! let one = AnalyticOptions { lifts: Lifts::Nearest, ..Default::default() };
+//! assert_eq!(ik.solve(&target, &one).solutions.len(), 8);
 //! ```
 
 pub mod chain;

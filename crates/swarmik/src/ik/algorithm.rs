@@ -135,8 +135,9 @@ mod tests {
         for bad in ["", "pso14", "spso-lit", "hybrid2"] {
             let e = bad.parse::<Algorithm>().err().map(|e| e.to_string());
             assert!(
-                e.as_deref()
-                    .is_some_and(|m| m.contains("valid names are: hybrid, lm, spso")),
+                e.as_deref().is_some_and(
+                    |m| m.contains("valid names are: hybrid, lm,") && m.contains("spso")
+                ),
                 "{bad}: {e:?}"
             );
         }

@@ -699,6 +699,10 @@ impl Solver {
             if round >= h.global_rounds {
                 continue;
             }
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                stop = StopReason::Timeout;
+                break;
+            }
             let mut rc2 = self.cfg.robust.clone();
             rc2.max_time_ms = deadline.map(remaining_ms).or(rc2.max_time_ms);
             let out = RobustSwarm::new(rc2)?.run_with_workspace(
@@ -731,6 +735,10 @@ impl Solver {
             }
             if best.as_ref().is_some_and(|(_, b)| b.success) {
                 stop = StopReason::GoalReached;
+                break;
+            }
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                stop = StopReason::Timeout;
                 break;
             }
             if round + 1 >= h.global_rounds {
