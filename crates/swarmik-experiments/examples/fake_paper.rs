@@ -2,7 +2,7 @@
 //! measures the size of the records and the time of the report.
 //!
 //! ```bash
-//! cargo run -p swarmik-experiments --example fake_paper -- /tmp/fake-paper
+//! cargo run -p swarmik-experiments --example fake_paper -- results/fake-paper
 //! ```
 
 use std::time::Instant;
@@ -39,7 +39,7 @@ fn fake(spec: &RunSpec<'_>) -> Result<RunOutcome, String> {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = std::env::args()
         .nth(1)
-        .unwrap_or_else(|| "/tmp/fake-paper".to_string());
+        .unwrap_or_else(|| "results/fake-paper".to_string());
     let dir = std::path::Path::new(&dir);
     let config = ExperimentConfig::default();
     let t = Instant::now();
