@@ -33,17 +33,22 @@ pub struct CollisionArgs {
 /// The collision geometry of the robot of `a`: URDF `<collision>` elements, or the capsules of
 /// a robot file's rows.
 pub fn load_geometry(a: &RobotArgs, robot: &Robot) -> Result<RobotGeometry> {
-    if a.robot.to_ascii_lowercase().ends_with(".urdf") {
-        return Ok(RobotGeometry::from_urdf_file(&a.robot, robot)?);
-    }
     let text = match swarmik::model::BUILTIN.iter().find(|(n, _)| *n == a.robot) {
         Some((_, t)) => t.to_string(),
         None => {
             std::fs::read_to_string(&a.robot).with_context(|| format!("cannot read {}", a.robot))?
         }
     };
-    let file = swarmik::model::RobotFile::parse(&text, &a.robot)?;
-    Ok(RobotGeometry::from_robot_file(&file, robot)?)
+    // Told apart by content, as the robot itself was loaded (`model::file_kind`).
+    match swarmik::model::file_kind(&text, &a.robot)? {
+        swarmik::model::FileKind::Urdf => Ok(RobotGeometry::from_urdf_file(&a.robot, robot)?),
+        // MJCF geometry is not read: such a robot has none to check.
+        swarmik::model::FileKind::Mjcf => Ok(RobotGeometry::default()),
+        _ => {
+            let file = swarmik::model::RobotFile::parse(&text, &a.robot)?;
+            Ok(RobotGeometry::from_robot_file(&file, robot)?)
+        }
+    }
 }
 
 impl CollisionArgs {
