@@ -236,6 +236,13 @@ fn print_report(p: &swarmik_experiments::ReportPaths) -> Result<()> {
 
 /// Runs, merges or reports an experiment.
 pub fn run(a: ExperimentArgs) -> Result<ExitCode> {
+    // `robust` is not a record-based experiment: its own runner, its own flags.
+    if a.name == "robust" {
+        if a.threads == Some(0) {
+            bail!("--threads must be at least 1 (leave it out for all cores)");
+        }
+        return run_robust(&a);
+    }
     let kinds = match a.name.as_str() {
         "merge" | "report" => Vec::new(),
         name => ExperimentKind::parse(name)?,
@@ -271,7 +278,6 @@ pub fn run(a: ExperimentArgs) -> Result<ExitCode> {
             print_report(&swarmik_experiments::report(&out, &report_options(&a))?)?;
             return Ok(ExitCode::SUCCESS);
         }
-        "robust" => return run_robust(&a),
         "report" => {
             print_report(&swarmik_experiments::report(&out, &report_options(&a))?)?;
             return Ok(ExitCode::SUCCESS);
