@@ -683,13 +683,7 @@ impl Solver {
             )?;
             polish.iterations += r.iterations;
             let f = fitness(obj, ws, &r.q);
-            let cand = self.report_from(obj, ws, &r.q, seed);
-            if best
-                .as_ref()
-                .is_none_or(|(bf, b)| (cand.success && !b.success) || f < *bf)
-            {
-                best = Some((f, cand));
-            }
+            keep_better(&mut best, f, self.report_from(obj, ws, &r.q, seed));
             if best.as_ref().is_some_and(|(_, b)| b.success) {
                 stop = StopReason::GoalReached;
                 break;
@@ -726,13 +720,7 @@ impl Solver {
             } else {
                 q.copy_from_slice(&out.best);
             }
-            let cand = self.report_from(obj, ws, &q, seed);
-            if best
-                .as_ref()
-                .is_none_or(|(bf, b)| (cand.success && !b.success) || fq < *bf)
-            {
-                best = Some((fq, cand));
-            }
+            keep_better(&mut best, fq, self.report_from(obj, ws, &q, seed));
             if best.as_ref().is_some_and(|(_, b)| b.success) {
                 stop = StopReason::GoalReached;
                 break;
@@ -822,6 +810,17 @@ impl Solver {
 /// The time left until `d`, in milliseconds (fractions kept: the swarm honours sub-millisecond
 /// budgets); at least one nanosecond, so that a spent budget stops the swarm after its
 /// initial evaluation.
+/// The hybrid's rule for its best answer so far: a success beats a failure, otherwise the
+/// lower fitness wins.
+fn keep_better(best: &mut Option<(f64, SolveReport)>, f: f64, cand: SolveReport) {
+    if best
+        .as_ref()
+        .is_none_or(|(bf, b)| (cand.success && !b.success) || f < *bf)
+    {
+        *best = Some((f, cand));
+    }
+}
+
 fn remaining_ms(d: Instant) -> f64 {
     (d.saturating_duration_since(Instant::now()).as_secs_f64() * 1e3).max(1e-6)
 }
