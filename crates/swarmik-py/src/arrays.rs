@@ -97,19 +97,26 @@ pub fn frames_to_vec(frames: &[Frame]) -> Vec<f64> {
 }
 
 /// The rotation matrix of the unit quaternion `(x, y, z, w)` (SciPy's order), as a frame at `p`.
-pub fn frame_from_quaternion(p: [f64; 3], q: [f64; 4], what: &str) -> PyResult<Frame> {
+/// `what` names the item in an error message (built only on error).
+pub fn frame_from_quaternion(
+    p: [f64; 3],
+    q: [f64; 4],
+    what: impl Fn() -> String,
+) -> PyResult<Frame> {
     let [x, y, z, w] = q;
     let n2 = x * x + y * y + z * z + w * w;
     if !n2.is_finite() || !p.iter().all(|v| v.is_finite()) {
         return Err(bad_target(format!(
-            "{what}: position and quaternion must be finite"
+            "{}: position and quaternion must be finite",
+            what()
         )));
     }
     let n = n2.sqrt();
     if (n - 1.0).abs() > QUATERNION_NORM_TOLERANCE {
         return Err(bad_target(format!(
-            "{what}: the quaternion (x, y, z, w) = ({x}, {y}, {z}, {w}) has norm {n}, not 1 \
-             (normalise it; tolerance {QUATERNION_NORM_TOLERANCE:e})"
+            "{}: the quaternion (x, y, z, w) = ({x}, {y}, {z}, {w}) has norm {n}, not 1 \
+             (normalise it; tolerance {QUATERNION_NORM_TOLERANCE:e})",
+            what()
         )));
     }
     let (x, y, z, w) = (x / n, y / n, z / n, w / n);
@@ -142,10 +149,11 @@ pub fn frame_from_quaternion(p: [f64; 3], q: [f64; 4], what: &str) -> PyResult<F
 pub const QUATERNION_NORM_TOLERANCE: f64 = 1e-6;
 
 /// A 4×4 row-major matrix (16 values) as a frame; the last row must be `[0, 0, 0, 1]`.
-fn frame_from_matrix(m: &[f64], what: &str) -> PyResult<Frame> {
+fn frame_from_matrix(m: &[f64], what: impl Fn() -> String) -> PyResult<Frame> {
     if m[12..16] != [0.0, 0.0, 0.0, 1.0] {
         return Err(bad_target(format!(
-            "{what}: the last row of a 4×4 pose must be [0, 0, 0, 1], got {:?}",
+            "{}: the last row of a 4×4 pose must be [0, 0, 0, 1], got {:?}",
+            what(),
             &m[12..16]
         )));
     }
@@ -189,7 +197,7 @@ pub fn poses(robot: &Robot, obj: &Bound<'_, PyAny>, batch: bool) -> PyResult<Pos
             for i in 0..count * n_ee {
                 let pi = [pv[3 * i], pv[3 * i + 1], pv[3 * i + 2]];
                 let qi = [qv[4 * i], qv[4 * i + 1], qv[4 * i + 2], qv[4 * i + 3]];
-                frames.push(frame_from_quaternion(pi, qi, &item_name(i, n_ee, batch))?);
+                frames.push(frame_from_quaternion(pi, qi, || item_name(i, n_ee, batch))?);
             }
             return Ok(Poses { frames, count });
         }
@@ -210,7 +218,7 @@ pub fn poses(robot: &Robot, obj: &Bound<'_, PyAny>, batch: bool) -> PyResult<Pos
     let count = lead_count(robot, &s[..s.len() - 1], 4, batch, "pose")?;
     let v = flat(&m);
     let frames = (0..count * n_ee)
-        .map(|i| frame_from_matrix(&v[16 * i..16 * i + 16], &item_name(i, n_ee, batch)))
+        .map(|i| frame_from_matrix(&v[16 * i..16 * i + 16], || item_name(i, n_ee, batch)))
         .collect::<PyResult<Vec<Frame>>>()?;
     Ok(Poses { frames, count })
 }
@@ -271,8 +279,8 @@ fn lead_count(
     Ok(if batch { shape[0] } else { 1 })
 }
 
-/// The goals of `poses`, checked against the robot (`Goal::check`).
-pub fn goals(robot: &Robot, p: Poses, position_only: bool, batch: bool) -> PyResult<Vec<Goal>> {
+/// The goals of `poses`, unchecked.
+fn unchecked_goals(robot: &Robot, p: Poses, position_only: bool) -> Vec<Goal> {
     let n_ee = robot.end_effectors().len();
     let mode = if position_only {
         GoalMode::PositionOnly
@@ -281,8 +289,8 @@ pub fn goals(robot: &Robot, p: Poses, position_only: bool, batch: bool) -> PyRes
     };
     let mut out = Vec::with_capacity(p.count);
     let mut it = p.frames.into_iter();
-    for i in 0..p.count {
-        let goal = Goal {
+    for _ in 0..p.count {
+        out.push(Goal {
             targets: it
                 .by_ref()
                 .take(n_ee)
@@ -292,15 +300,44 @@ pub fn goals(robot: &Robot, p: Poses, position_only: bool, batch: bool) -> PyRes
                     axis_tolerance: None,
                 })
                 .collect(),
-        };
-        goal.check(robot).map_err(|e| {
-            if batch {
-                bad_target(format!("target {i}: {e}"))
-            } else {
-                crate::errors::to_py(e)
-            }
-        })?;
-        out.push(goal);
+        });
     }
-    Ok(out)
+    out
+}
+
+/// The goal of one pose, checked against the robot (`Goal::check`).
+pub fn goal(robot: &Robot, p: Poses, position_only: bool) -> PyResult<Goal> {
+    let goal = unchecked_goals(robot, p, position_only)
+        .pop()
+        .ok_or_else(|| bad_target("no target given"))?;
+    goal.check(robot).map_err(crate::errors::to_py)?;
+    Ok(goal)
+}
+
+/// The goals of a batch of poses, checked against the robot (`Goal::check`) without the GIL,
+/// on `pool` (or the global pool); an error names the first bad target.
+pub fn batch_goals(
+    py: Python<'_>,
+    robot: &Robot,
+    p: Poses,
+    position_only: bool,
+    pool: Option<&rayon::ThreadPool>,
+) -> PyResult<Vec<Goal>> {
+    use rayon::prelude::*;
+    let goals = unchecked_goals(robot, p, position_only);
+    let check = || {
+        goals
+            .par_iter()
+            .enumerate()
+            .filter_map(|(i, g)| g.check(robot).err().map(|e| (i, e.to_string())))
+            .min_by_key(|(i, _)| *i)
+    };
+    let first_bad = py.detach(|| match pool {
+        Some(pool) => pool.install(check),
+        None => check(),
+    });
+    match first_bad {
+        Some((i, e)) => Err(bad_target(format!("target {i}: {e}"))),
+        None => Ok(goals),
+    }
 }

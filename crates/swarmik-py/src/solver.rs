@@ -1,6 +1,6 @@
 //! `swarmik.Solver`, `swarmik.ik`, and their results.
 
-use crate::arrays::{bools_to_numpy, goals, joints, poses, to_numpy, F64Array};
+use crate::arrays::{bools_to_numpy, joints, poses, to_numpy, F64Array};
 use crate::errors::{bad_config, to_py};
 use crate::robot::PyRobot;
 use pyo3::prelude::*;
@@ -240,9 +240,7 @@ fn solve_one(
 ) -> PyResult<PySolution> {
     let r = &robot.inner;
     let p = poses(r, pose, false)?;
-    let goal = goals(r, p, position_only, false)?
-        .pop()
-        .ok_or_else(|| crate::errors::bad_target("no target given"))?;
+    let goal = crate::arrays::goal(r, p, position_only)?;
     let rep = py
         .detach(|| solver.solve_seeded(r, &goal, seed))
         .map_err(to_py)?;
@@ -426,8 +424,6 @@ impl PySolver {
         let rb = robot.get();
         let r: &swarmik::Robot = &rb.inner;
         let p = crate::arrays::poses(r, poses, true)?;
-        let gs = goals(r, p, position_only, true)?;
-        let n = gs.len();
         let pool = match threads {
             None => None,
             Some(0) => return Err(bad_config("threads must be at least 1")),
@@ -438,6 +434,8 @@ impl PySolver {
                     .map_err(|e| bad_config(format!("cannot start {k} threads: {e}")))?,
             ),
         };
+        let gs = crate::arrays::batch_goals(py, r, p, position_only, pool.as_ref())?;
+        let n = gs.len();
         let solver = &self.inner;
         let mut reps: Vec<SolveReport> = Vec::with_capacity(n);
         for (c, chunk) in gs.chunks(CHUNK).enumerate() {
@@ -464,6 +462,7 @@ impl PySolver {
         let mut ok = Vec::with_capacity(n);
         let mut seeds = Vec::with_capacity(n);
         let mut stop = Vec::with_capacity(n);
+        let mut names: Vec<(swarmik::StopReason, Bound<'_, PyString>)> = Vec::new();
         for rep in reps {
             q.extend_from_slice(&rep.joints);
             pe.extend_from_slice(&rep.position_error);
@@ -471,7 +470,16 @@ impl PySolver {
             t.push(rep.time_us);
             ok.push(rep.success);
             seeds.push(rep.seed);
-            stop.push(rep.stop.to_string());
+            // One Python string per distinct reason, shared by the list's items.
+            let name = match names.iter().find(|(r, _)| *r == rep.stop) {
+                Some((_, name)) => name.clone(),
+                None => {
+                    let name = PyString::new(py, &rep.stop.to_string());
+                    names.push((rep.stop, name.clone()));
+                    name
+                }
+            };
+            stop.push(name);
         }
         use numpy::IntoPyArray;
         Ok(PyBatch {
@@ -555,7 +563,7 @@ impl PySolver {
         let rb = robot.get();
         let r: &swarmik::Robot = &rb.inner;
         let p = crate::arrays::poses(r, poses, true)?;
-        let gs = goals(r, p, position_only, true)?;
+        let gs = crate::arrays::batch_goals(py, r, p, position_only, None)?;
         let q0 = start.map(|s| joints(r, &s)).transpose()?;
         let rc = track_config(&self.inner)?;
         let tc = swarmik::ik::TrackConfig {

@@ -421,6 +421,21 @@ impl Solver {
         observer: &mut Ob,
     ) -> Result<SolveReport> {
         let start = Instant::now();
+        let mut rep = self.solve_timed(robot, goal, seed, observer, start)?;
+        // Stamped after the objective and the workspaces are dropped: the whole call.
+        rep.time_us = start.elapsed().as_secs_f64() * 1e6;
+        Ok(rep)
+    }
+
+    /// The body of [`Solver::solve_observed`]; `time_us` is set by the caller.
+    fn solve_timed<Ob: Observer>(
+        &self,
+        robot: &Robot,
+        goal: &Goal,
+        seed: u64,
+        observer: &mut Ob,
+        start: Instant,
+    ) -> Result<SolveReport> {
         if let Some(msg) = &self.invalid {
             return Err(Error::InvalidConfig(msg.clone()));
         }
@@ -453,9 +468,7 @@ impl Solver {
             };
             match crate::analytic::solve_goal(robot, goal, lifts) {
                 Ok((det, set)) if !set.solutions.is_empty() => {
-                    let mut rep = self.closed_form_report(&obj, &mut ws, det, set, seed);
-                    rep.time_us = start.elapsed().as_secs_f64() * 1e6;
-                    return Ok(rep);
+                    return Ok(self.closed_form_report(&obj, &mut ws, det, set, seed));
                 }
                 Ok((det, _)) => {
                     method = format!(
@@ -493,7 +506,6 @@ impl Solver {
             rep.solutions = self.more_solutions(&obj, &mut ws, &rep, seed, start)?;
         }
         rep.method = method;
-        rep.time_us = start.elapsed().as_secs_f64() * 1e6;
         Ok(rep)
     }
 
