@@ -78,6 +78,14 @@ pub struct ExperimentArgs {
     /// robust: a further robot for the random targets, FILE.urdf:BASE:TIP (repeatable).
     #[arg(long)]
     urdf: Vec<String>,
+    /// robust: the parts to run, comma-separated: ideal (paper protocol), random, cost,
+    /// outside, or all.
+    #[arg(long, default_value = "all")]
+    parts: String,
+    /// robust: only the robust swarm and CMA-ES in the paper-protocol part (no MuPSO, SPSO,
+    /// PSO1–PSO13).
+    #[arg(long)]
+    no_paper_swarms: bool,
 }
 
 fn run_robust(a: &ExperimentArgs) -> Result<ExitCode> {
@@ -118,6 +126,9 @@ fn run_robust(a: &ExperimentArgs) -> Result<ExitCode> {
         robots,
         extra,
         seed: a.seed.unwrap_or(2020),
+        parts: swarmik_experiments::robust::RobustParts::parse(&a.parts)
+            .map_err(anyhow::Error::msg)?,
+        paper_swarms: !a.no_paper_swarms,
     };
     if o.runs == 0 || o.iterations == 0 || o.swarm == 0 || o.lm_restarts == 0 {
         bail!("--runs, --iterations, --swarm and --lm-restarts must be at least 1");

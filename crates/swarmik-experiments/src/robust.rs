@@ -46,6 +46,69 @@ pub struct RobustOptions {
     pub extra: Vec<(String, Robot)>,
     /// Master seed.
     pub seed: u64,
+    /// Which parts to run (see [`RobustParts`]).
+    pub parts: RobustParts,
+    /// Run MuPSO, SPSO and PSO1–PSO13 in the paper-protocol part (false: only the robust
+    /// swarm and CMA-ES, the cheap way to measure those two).
+    pub paper_swarms: bool,
+}
+
+/// The parts of `experiment robust` (each can be switched off, to measure one goal cheaply).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RobustParts {
+    /// The paper protocol: each robot's ideal target, `runs` seeded runs per algorithm.
+    pub ideal: bool,
+    /// Random reachable targets (also needs `random_targets > 0`).
+    pub random: bool,
+    /// Cost per evaluation against MuPSO.
+    pub cost: bool,
+    /// The hybrid on targets just outside the workspace (also needs `outside_targets > 0`).
+    pub outside: bool,
+}
+
+impl RobustParts {
+    /// Every part.
+    pub const ALL: RobustParts = RobustParts {
+        ideal: true,
+        random: true,
+        cost: true,
+        outside: true,
+    };
+
+    /// Parses a comma-separated list of `ideal`, `random`, `cost`, `outside` (or `all`).
+    pub fn parse(list: &str) -> Result<RobustParts, String> {
+        let mut p = RobustParts {
+            ideal: false,
+            random: false,
+            cost: false,
+            outside: false,
+        };
+        for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            match name {
+                "ideal" => p.ideal = true,
+                "random" => p.random = true,
+                "cost" => p.cost = true,
+                "outside" => p.outside = true,
+                "all" => p = RobustParts::ALL,
+                other => {
+                    return Err(format!(
+                        "unknown part `{other}` (expected ideal, random, cost, outside or all)"
+                    ))
+                }
+            }
+        }
+        if p == (RobustParts {
+            ideal: false,
+            random: false,
+            cost: false,
+            outside: false,
+        }) {
+            return Err(
+                "--parts names no part (expected ideal, random, cost, outside or all)".into(),
+            );
+        }
+        Ok(p)
+    }
 }
 
 /// One run's result.
@@ -297,15 +360,22 @@ pub fn run_robust(o: &RobustOptions, out: &Path) -> Result<String, String> {
         tests,
         "| robot | robust swarm against | U | p (evaluations, failures last) | p (final f) |\n|---|---|---|---|---|"
     );
-    for name in &o.robots {
+    let ideal_robots: &[String] = if o.parts.ideal { &o.robots } else { &[] };
+    for name in ideal_robots {
         let robot = swarmik::model::builtin(name).map_err(|e| e.to_string())?;
         let mut res: Vec<(String, Vec<Run>)> = Vec::new();
-        for alg in ["robust-swarm", "cma-es", "mupso", "spso"] {
+        let algs: &[&str] = if o.paper_swarms {
+            &["robust-swarm", "cma-es", "mupso", "spso"]
+        } else {
+            &["robust-swarm", "cma-es"]
+        };
+        for &alg in algs {
             res.push((alg.to_string(), ideal_runs(&robot, name, alg, o)?));
         }
         // The best of PSO1–PSO13 on this robot: most successes, then the lowest median f.
         let mut best_pso: Option<(String, Vec<Run>)> = None;
-        for alg in PSO {
+        let presets: &[&str] = if o.paper_swarms { &PSO } else { &[] };
+        for &alg in presets {
             let runs = ideal_runs(&robot, name, alg, o)?;
             let key = |r: &[Run]| {
                 let f: Vec<f64> = r.iter().map(|x| x.fitness).collect();
@@ -350,9 +420,11 @@ pub fn run_robust(o: &RobustOptions, out: &Path) -> Result<String, String> {
             }
         }
     }
-    let _ = writeln!(md, "## Paper protocol\n\n{rows}\nMann–Whitney U (two-sided, normal approximation with tie and continuity corrections; `U` of the robust swarm's sample, lower = fewer evaluations):\n\n{tests}");
+    if o.parts.ideal {
+        let _ = writeln!(md, "## Paper protocol\n\n{rows}\nMann–Whitney U (two-sided, normal approximation with tie and continuity corrections; `U` of the robust swarm's sample, lower = fewer evaluations):\n\n{tests}");
+    }
     // ---- random reachable targets ----
-    if o.random_targets > 0 {
+    if o.parts.random && o.random_targets > 0 {
         let _ = writeln!(
             md,
             "## Random reachable targets\n\n{} targets per robot, q ~ U(limits), target FK(q), one seeded run per target and algorithm, at most {budget} evaluations.\n\n| robot | robust swarm | CMA-ES | median evaluations to success, robust | CMA-ES |\n|---|---|---|---|---|",
@@ -392,7 +464,7 @@ pub fn run_robust(o: &RobustOptions, out: &Path) -> Result<String, String> {
         md.push('\n');
     }
     // ---- cost per evaluation ----
-    {
+    if o.parts.cost {
         let _ = writeln!(
             md,
             "## Cost per evaluation\n\nEach paper robot's ideal target with the goal test off (every run spends its whole budget of {budget} evaluations), one thread, the robust swarm and MuPSO ({} particles) alternated 5 times; median wall time per evaluation.\n\n| robot | robust swarm, ns | MuPSO, ns | ratio |\n|---|---|---|---|",
@@ -439,7 +511,7 @@ pub fn run_robust(o: &RobustOptions, out: &Path) -> Result<String, String> {
         md.push('\n');
     }
     // ---- outside the workspace ----
-    if o.outside_targets > 0 {
+    if o.parts.outside && o.outside_targets > 0 {
         let _ = writeln!(
             md,
             "## Targets just outside the workspace\n\n{} targets per paper robot: FK(q) of the farthest-reaching of 200 random postures q, each position moved outward by 5 % of the reach (the farthest end-effector distance from the base over 1000 random postures), orientation kept. The default hybrid's reported fitness against the best of {} seeded LM runs from uniform random starts (fitness f = position error + λ·orientation error, robot unit), over the targets neither reached (a target one of them reached is still inside and counted as reachable).\n\n| robot | reachable after all | worst ratio hybrid / LM best | median ratio | within 1 % | searched globally |\n|---|---|---|---|---|---|",
