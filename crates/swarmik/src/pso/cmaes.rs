@@ -507,6 +507,117 @@ impl<'o, O: Objective> Evaluator<'o, O> {
     }
 }
 
+/// The set-up and plumbing one run of the CMA-ES or the robust swarm shares: the start time
+/// and deadline, the evaluator, the CMA core, the run's generator, the budget and the goal
+/// switch.
+pub(crate) struct RunCtx<'o, O: Objective> {
+    pub t0: Instant,
+    pub deadline: Option<Instant>,
+    pub ev: Evaluator<'o, O>,
+    pub core: CmaCore,
+    pub rng: ChaCha8Rng,
+    pub max_evaluations: u64,
+    pub stop_on_goal: bool,
+    /// Iterations (swarm moves and CMA generations) so far.
+    pub iterations: usize,
+    /// Restarts so far.
+    pub restarts: usize,
+}
+
+/// What [`RunCtx::new`] needs from a configuration.
+pub(crate) struct RunLimits {
+    pub max_points: usize,
+    pub max_evaluations: u64,
+    pub tol_stagnation: f64,
+    pub tol_x: f64,
+    pub stop_on_goal: bool,
+    pub max_time_ms: Option<f64>,
+}
+
+impl<'o, O: Objective> RunCtx<'o, O> {
+    /// Checks the objective's box and sizes every buffer for `max_points` points.
+    pub fn new(obj: &'o O, seed: u64, l: &RunLimits) -> Result<Self> {
+        let t0 = Instant::now();
+        let d = obj.dim();
+        let ev = Evaluator::new(obj, l.max_points)?;
+        let core = CmaCore::new(d, l.max_points, l.tol_stagnation, l.tol_x);
+        let rng = ChaCha8Rng::seed_from_u64(seed);
+        let deadline = l
+            .max_time_ms
+            .and_then(super::config::duration_from_ms)
+            .and_then(|d| t0.checked_add(d));
+        Ok(RunCtx {
+            t0,
+            deadline,
+            ev,
+            core,
+            rng,
+            max_evaluations: l.max_evaluations,
+            stop_on_goal: l.stop_on_goal,
+            iterations: 0,
+            restarts: 0,
+        })
+    }
+
+    /// The stop before a batch of `n` points: the budget, then the deadline.
+    pub fn before_batch(&self, n: usize) -> Option<StopReason> {
+        if self.ev.evaluations + n as u64 > self.max_evaluations {
+            return Some(StopReason::MaxEvaluations);
+        }
+        if self.deadline.is_some_and(|t| Instant::now() >= t) {
+            return Some(StopReason::Timeout);
+        }
+        None
+    }
+
+    /// Evaluates `u[..n]` (unit box) as the current iteration; the goal stop if it is met.
+    pub fn eval(&mut self, ws: &mut O::Workspace, u: &[f64], n: usize) -> Option<StopReason> {
+        self.ev.eval_unit(ws, u, n, self.iterations);
+        (self.ev.goal && self.stop_on_goal).then_some(StopReason::GoalReached)
+    }
+
+    /// Runs CMA generations from the core's current start until it converges (`None`) or
+    /// the run stops (`Some(reason)`); `seen` sees each generation's points and fitness
+    /// before the update.
+    pub fn cma_phase(
+        &mut self,
+        ws: &mut O::Workspace,
+        mut seen: impl FnMut(&[f64], &[f64]),
+    ) -> Option<StopReason> {
+        loop {
+            let m = self.core.lambda();
+            if let Some(stop) = self.before_batch(m) {
+                return Some(stop);
+            }
+            self.core.sample(&mut self.rng);
+            self.iterations += 1;
+            self.ev.eval_unit(ws, &self.core.u, m, self.iterations);
+            if self.ev.goal && self.stop_on_goal {
+                return Some(StopReason::GoalReached);
+            }
+            seen(&self.core.u, &self.ev.fit[..m]);
+            if self.core.update(&self.ev.fit[..m]) == CoreStop::Converged {
+                return None;
+            }
+        }
+    }
+
+    /// The run's outcome.
+    pub fn outcome(self, stop: StopReason) -> SwarmOutcome {
+        SwarmOutcome {
+            best: self.ev.best,
+            best_fitness: self.ev.best_fitness,
+            iterations: self.iterations,
+            last_improvement: self.ev.last_improvement,
+            goal_iteration: self.ev.goal_at,
+            evaluations: self.ev.evaluations,
+            stop,
+            elapsed: self.t0.elapsed(),
+            mutations: self.restarts,
+        }
+    }
+}
+
 /// IPOP-CMA-ES with a checked configuration, reusable for any number of runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cmaes {
@@ -539,7 +650,6 @@ impl Cmaes {
         ws: &mut O::Workspace,
         seed: u64,
     ) -> Result<SwarmOutcome> {
-        let t0 = Instant::now();
         let c = &self.config;
         let d = obj.dim();
         let lambda0 = if c.population == 0 {
@@ -547,52 +657,31 @@ impl Cmaes {
         } else {
             c.population
         };
-        let mut ev = Evaluator::new(obj, c.max_population)?;
-        let mut core = CmaCore::new(d, c.max_population, c.tol_stagnation, c.tol_x);
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut run = RunCtx::new(
+            obj,
+            seed,
+            &RunLimits {
+                max_points: c.max_population,
+                max_evaluations: c.max_evaluations,
+                tol_stagnation: c.tol_stagnation,
+                tol_x: c.tol_x,
+                stop_on_goal: c.stop_on_goal,
+                max_time_ms: c.max_time_ms,
+            },
+        )?;
         let mut mean = vec![0.0; d];
-        let deadline = c
-            .max_time_ms
-            .and_then(super::config::duration_from_ms)
-            .and_then(|d| t0.checked_add(d));
-        let (mut generations, mut restarts) = (0usize, 0usize);
         let mut lambda = lambda0;
-        let stop = 'outer: loop {
+        let stop = loop {
             for m in mean.iter_mut() {
-                *m = rng.random::<f64>();
+                *m = run.rng.random::<f64>();
             }
-            core.start(lambda, &mean, c.sigma0, None);
-            loop {
-                let n = core.lambda();
-                if ev.evaluations + n as u64 > c.max_evaluations {
-                    break 'outer StopReason::MaxEvaluations;
-                }
-                if deadline.is_some_and(|t| Instant::now() >= t) {
-                    break 'outer StopReason::Timeout;
-                }
-                core.sample(&mut rng);
-                generations += 1;
-                ev.eval_unit(ws, &core.u, n, generations);
-                if ev.goal && c.stop_on_goal {
-                    break 'outer StopReason::GoalReached;
-                }
-                if core.update(&ev.fit[..n]) == CoreStop::Converged {
-                    break;
-                }
+            run.core.start(lambda, &mean, c.sigma0, None);
+            if let Some(stop) = run.cma_phase(ws, |_, _| {}) {
+                break stop;
             }
-            restarts += 1;
+            run.restarts += 1;
             lambda = (lambda * 2).min(c.max_population);
         };
-        Ok(SwarmOutcome {
-            best: ev.best,
-            best_fitness: ev.best_fitness,
-            iterations: generations,
-            last_improvement: ev.last_improvement,
-            goal_iteration: ev.goal_at,
-            evaluations: ev.evaluations,
-            stop,
-            elapsed: t0.elapsed(),
-            mutations: restarts,
-        })
+        Ok(run.outcome(stop))
     }
 }

@@ -25,15 +25,14 @@
 //! buffers are sized for the largest swarm when the run starts, so no iteration allocates.
 //! See `docs/swarm.md` for the measurements behind each choice.
 
-use super::cmaes::{default_population, mirror_unit, CmaCore, CoreStop, Evaluator};
+use super::cmaes::{default_population, mirror_unit, RunCtx, RunLimits};
 use super::objective::Objective;
 use super::swarm::{StopReason, SwarmOutcome};
 use crate::error::{Error, Result};
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
-use std::time::Instant;
 
 /// Settings of [`RobustSwarm`] (plain data; [`RobustConfig::check`] validates them).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -199,7 +198,6 @@ impl RobustSwarm {
         ws: &mut O::Workspace,
         seed: u64,
     ) -> Result<SwarmOutcome> {
-        let t0 = Instant::now();
         let c = &self.config;
         let d = obj.dim();
         let n0 = if c.swarm_size == 0 {
@@ -208,46 +206,45 @@ impl RobustSwarm {
             c.swarm_size
         };
         let nmax = c.max_swarm_size;
-        let mut ev = Evaluator::new(obj, nmax)?;
-        let mut core = CmaCore::new(d, nmax, c.tol_stagnation, c.tol_x);
+        let mut run = RunCtx::new(
+            obj,
+            seed,
+            &RunLimits {
+                max_points: nmax,
+                max_evaluations: c.max_evaluations,
+                tol_stagnation: c.tol_stagnation,
+                tol_x: c.tol_x,
+                stop_on_goal: c.stop_on_goal,
+                max_time_ms: c.max_time_ms,
+            },
+        )?;
         let mut st = State::new(d, nmax, c.archive_size);
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let deadline = c
-            .max_time_ms
-            .and_then(super::config::duration_from_ms)
-            .and_then(|d| t0.checked_add(d));
-        let (mut iterations, mut restarts) = (0usize, 0usize);
         let mut n = n0;
         let stop = 'run: loop {
-            let remaining = c.max_evaluations - ev.evaluations;
+            let remaining = c.max_evaluations - run.ev.evaluations;
             let n_r = (n as u64).min(remaining) as usize;
             if n_r < 2 {
                 break StopReason::MaxEvaluations;
             }
             st.restart_best_f = f64::INFINITY;
             // ---- swarm phase ----
-            st.init(c, n_r, &mut rng);
-            ev.eval_unit(ws, &st.x, n_r, iterations);
-            if ev.goal && c.stop_on_goal {
-                break StopReason::GoalReached;
+            st.init(c, n_r, &mut run.rng);
+            if let Some(stop) = run.eval(ws, &st.x, n_r) {
+                break stop;
             }
-            st.absorb_initial(&ev.fit[..n_r]);
+            st.absorb_initial(&run.ev.fit[..n_r]);
             let mut reference = st.swarm_best_f();
             let mut stall = 0usize;
             for _ in 0..c.swarm_iterations {
-                if ev.evaluations + n_r as u64 > c.max_evaluations {
-                    break 'run StopReason::MaxEvaluations;
+                if let Some(stop) = run.before_batch(n_r) {
+                    break 'run stop;
                 }
-                if deadline.is_some_and(|t| Instant::now() >= t) {
-                    break 'run StopReason::Timeout;
+                st.step(c, n_r, &mut run.rng);
+                run.iterations += 1;
+                if let Some(stop) = run.eval(ws, &st.x, n_r) {
+                    break 'run stop;
                 }
-                st.step(c, n_r, &mut rng);
-                iterations += 1;
-                ev.eval_unit(ws, &st.x, n_r, iterations);
-                if ev.goal && c.stop_on_goal {
-                    break 'run StopReason::GoalReached;
-                }
-                st.absorb(&ev.fit[..n_r]);
+                st.absorb(&run.ev.fit[..n_r]);
                 let f = st.swarm_best_f();
                 if f < reference * (1.0 - c.swarm_tol) || (reference.is_infinite() && f.is_finite())
                 {
@@ -265,41 +262,15 @@ impl RobustSwarm {
             let sigma = sigma.clamp(c.min_sigma, c.max_sigma);
             let gbest = st.swarm_best();
             st.mean.copy_from_slice(&st.p[gbest * d..(gbest + 1) * d]);
-            core.start(n_r, &st.mean, sigma, Some(&st.cov));
-            loop {
-                let m = core.lambda();
-                if ev.evaluations + m as u64 > c.max_evaluations {
-                    break 'run StopReason::MaxEvaluations;
-                }
-                if deadline.is_some_and(|t| Instant::now() >= t) {
-                    break 'run StopReason::Timeout;
-                }
-                core.sample(&mut rng);
-                iterations += 1;
-                ev.eval_unit(ws, &core.u, m, iterations);
-                if ev.goal && c.stop_on_goal {
-                    break 'run StopReason::GoalReached;
-                }
-                st.note_restart_best(&core.u, &ev.fit[..m]);
-                if core.update(&ev.fit[..m]) == CoreStop::Converged {
-                    break;
-                }
+            run.core.start(n_r, &st.mean, sigma, Some(&st.cov));
+            if let Some(stop) = run.cma_phase(ws, |u, fit| st.note_restart_best(u, fit)) {
+                break stop;
             }
             st.archive_restart_best();
-            restarts += 1;
+            run.restarts += 1;
             n = (n * 2).min(nmax);
         };
-        Ok(SwarmOutcome {
-            best: ev.best,
-            best_fitness: ev.best_fitness,
-            iterations,
-            last_improvement: ev.last_improvement,
-            goal_iteration: ev.goal_at,
-            evaluations: ev.evaluations,
-            stop,
-            elapsed: t0.elapsed(),
-            mutations: restarts,
-        })
+        Ok(run.outcome(stop))
     }
 }
 
