@@ -126,6 +126,9 @@ pub(crate) fn mirror_unit(u: f64) -> f64 {
     }
 }
 
+/// Samples per block of the triangular products in [`CmaCore::sample`].
+const LANES: usize = 4;
+
 /// Why one CMA-ES run (between restarts) ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum CoreStop {
@@ -162,6 +165,8 @@ pub(crate) struct CmaCore {
     pub u: Vec<f64>,
     y: Vec<f64>,
     z: Vec<f64>,
+    /// One block of `z`, transposed (`zt[j][l]` = coordinate `j` of the block's sample `l`).
+    zt: Vec<[f64; LANES]>,
     yw: Vec<f64>,
     zw: Vec<f64>,
     order: Vec<usize>,
@@ -200,6 +205,7 @@ impl CmaCore {
             u: vec![0.0; max_lambda * d],
             y: vec![0.0; max_lambda * d],
             z: vec![0.0; max_lambda * d],
+            zt: vec![[0.0; LANES]; d],
             yw: vec![0.0; d],
             zw: vec![0.0; d],
             order: Vec::with_capacity(max_lambda),
@@ -303,25 +309,44 @@ impl CmaCore {
     }
 
     /// Draws the generation into `u` (mirrored into the unit box).
+    ///
+    /// The normals are drawn sample by sample, and the triangular products `A·z` run on
+    /// [`LANES`] samples at once (one sample per lane, each lane's sum in the same order as
+    /// a scalar loop's, so the same bits), with the block's `z` transposed into `zt`.
     pub fn sample(&mut self, rng: &mut ChaCha8Rng) {
         let d = self.d;
-        for k in 0..self.lambda {
-            let z = &mut self.z[k * d..(k + 1) * d];
-            for zj in z.iter_mut() {
-                *zj = rng.sample(StandardNormal);
-            }
-            let mut repaired = false;
-            for i in 0..d {
-                let mut s = 0.0;
-                for (aij, zj) in self.a[i * d..i * d + i + 1].iter().zip(z.iter()) {
-                    s += aij * zj;
+        let mut k0 = 0;
+        while k0 < self.lambda {
+            let nb = (self.lambda - k0).min(LANES);
+            for k in k0..k0 + nb {
+                for zj in &mut self.z[k * d..(k + 1) * d] {
+                    *zj = rng.sample(StandardNormal);
                 }
-                let v = self.mean[i] + self.sigma * s;
-                let m = mirror_unit(v);
-                repaired |= m != v;
-                self.u[k * d + i] = m;
             }
-            self.repaired[k] = repaired;
+            for j in 0..d {
+                let mut lane = [0.0; LANES];
+                for (l, v) in lane.iter_mut().enumerate().take(nb) {
+                    *v = self.z[(k0 + l) * d + j];
+                }
+                self.zt[j] = lane;
+            }
+            let mut repaired = [false; LANES];
+            for i in 0..d {
+                let mut s = [0.0; LANES];
+                for (aij, zj) in self.a[i * d..i * d + i + 1].iter().zip(&self.zt) {
+                    for l in 0..LANES {
+                        s[l] += aij * zj[l];
+                    }
+                }
+                for l in 0..nb {
+                    let v = self.mean[i] + self.sigma * s[l];
+                    let m = mirror_unit(v);
+                    repaired[l] |= m != v;
+                    self.u[(k0 + l) * d + i] = m;
+                }
+            }
+            self.repaired[k0..k0 + nb].copy_from_slice(&repaired[..nb]);
+            k0 += nb;
         }
     }
 
@@ -385,7 +410,42 @@ impl CmaCore {
                 *cij = decay * *cij + s1 * pj;
             }
         }
-        for (r, &k) in self.order[..mu].iter().enumerate() {
+        // Four ranks per pass over C: each c_ij still adds the ranks' terms one by one in
+        // rank order (the same bits as one pass per rank), with a quarter of the loads and
+        // stores of C.
+        let mut r0 = 0;
+        while r0 + 4 <= mu {
+            let ks = [
+                self.order[r0],
+                self.order[r0 + 1],
+                self.order[r0 + 2],
+                self.order[r0 + 3],
+            ];
+            let w = [
+                self.cmu * self.weights[r0],
+                self.cmu * self.weights[r0 + 1],
+                self.cmu * self.weights[r0 + 2],
+                self.cmu * self.weights[r0 + 3],
+            ];
+            let y0 = &self.y[ks[0] * d..(ks[0] + 1) * d];
+            let y1 = &self.y[ks[1] * d..(ks[1] + 1) * d];
+            let y2 = &self.y[ks[2] * d..(ks[2] + 1) * d];
+            let y3 = &self.y[ks[3] * d..(ks[3] + 1) * d];
+            for i in 0..d {
+                let s = [w[0] * y0[i], w[1] * y1[i], w[2] * y2[i], w[3] * y3[i]];
+                let row = &mut self.c[i * d..i * d + i + 1];
+                for (j, cij) in row.iter_mut().enumerate() {
+                    let mut v = *cij;
+                    v += s[0] * y0[j];
+                    v += s[1] * y1[j];
+                    v += s[2] * y2[j];
+                    v += s[3] * y3[j];
+                    *cij = v;
+                }
+            }
+            r0 += 4;
+        }
+        for (r, &k) in self.order[..mu].iter().enumerate().skip(r0) {
             let wk = self.cmu * self.weights[r];
             let yk = &self.y[k * d..(k + 1) * d];
             for i in 0..d {
