@@ -86,6 +86,10 @@ pub struct ExperimentArgs {
     /// PSO1–PSO13).
     #[arg(long)]
     no_paper_swarms: bool,
+    /// robust: settings of the robust swarm, comma-separated KEY=VALUE (fields of
+    /// `RobustConfig`, TOML values), e.g. `swarm_stall=10,identity_weight=0.3`.
+    #[arg(long)]
+    robust_set: Option<String>,
 }
 
 fn run_robust(a: &ExperimentArgs) -> Result<ExitCode> {
@@ -129,6 +133,15 @@ fn run_robust(a: &ExperimentArgs) -> Result<ExitCode> {
         parts: swarmik_experiments::robust::RobustParts::parse(&a.parts)
             .map_err(anyhow::Error::msg)?,
         paper_swarms: !a.no_paper_swarms,
+        robust: match &a.robust_set {
+            None => swarmik::pso::RobustConfig::default(),
+            Some(set) => {
+                let rc: swarmik::pso::RobustConfig = toml::from_str(&set.replace(',', "\n"))
+                    .with_context(|| format!("--robust-set `{set}`"))?;
+                rc.check()?;
+                rc
+            }
+        },
     };
     if o.runs == 0 || o.iterations == 0 || o.swarm == 0 || o.lm_restarts == 0 {
         bail!("--runs, --iterations, --swarm and --lm-restarts must be at least 1");

@@ -51,6 +51,9 @@ pub struct RobustOptions {
     /// Run MuPSO, SPSO and PSO1–PSO13 in the paper-protocol part (false: only the robust
     /// swarm and CMA-ES, the cheap way to measure those two).
     pub paper_swarms: bool,
+    /// The robust swarm's settings (its `max_evaluations` is replaced by the budget
+    /// `swarm × iterations`; the goal switch by each part's own).
+    pub robust: RobustConfig,
 }
 
 /// The parts of `experiment robust` (each can be switched off, to measure one goal cheaply).
@@ -134,7 +137,8 @@ fn run_one(
     let out: SwarmOutcome = match alg {
         "robust-swarm" => RobustSwarm::new(RobustConfig {
             max_evaluations: budget,
-            ..RobustConfig::default()
+            stop_on_goal: true,
+            ..o.robust.clone()
         })
         .and_then(|s| s.run(obj, seed)),
         "cma-es" => Cmaes::new(CmaesConfig {
@@ -481,7 +485,7 @@ pub fn run_robust(o: &RobustOptions, out: &Path) -> Result<String, String> {
             let rs = RobustSwarm::new(RobustConfig {
                 max_evaluations: budget as u64,
                 stop_on_goal: false,
-                ..RobustConfig::default()
+                ..o.robust.clone()
             })
             .map_err(|e| e.to_string())?;
             let mu = SwarmConfig {
@@ -543,4 +547,19 @@ pub fn run_robust(o: &RobustOptions, out: &Path) -> Result<String, String> {
     let path = out.join("robust.md");
     std::fs::write(&path, &md).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     Ok(md)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RobustParts;
+
+    #[test]
+    fn parts_parse() {
+        assert_eq!(RobustParts::parse("all"), Ok(RobustParts::ALL));
+        let p = RobustParts::parse("ideal, cost").unwrap_or(RobustParts::ALL);
+        assert!(p.ideal && p.cost && !p.random && !p.outside);
+        let e = RobustParts::parse("ideal,idle").unwrap_err();
+        assert!(e.contains("unknown part `idle`"), "{e}");
+        assert!(RobustParts::parse(" , ").is_err());
+    }
 }
