@@ -80,6 +80,13 @@ pub struct SolverArgs {
     /// --degrees, / robot unit).
     #[arg(long, allow_hyphen_values = true)]
     pub near: Option<String>,
+    /// 7-joint arms: the closed form holds this joint at --sweep-samples values evenly spaced
+    /// over its range and solves the 6-joint arm left at each (see docs/analytic.md).
+    #[arg(long, value_name = "NAME")]
+    pub sweep_joint: Option<String>,
+    /// Number of values of --sweep-joint (default 16).
+    #[arg(long, value_name = "K", requires = "sweep_joint")]
+    pub sweep_samples: Option<u64>,
 }
 
 impl SolverArgs {
@@ -142,6 +149,15 @@ impl SolverArgs {
                 toml::Value::Integer(k)
             };
             flag(&mut overrides, "solutions", v)?;
+        }
+        if let Some(j) = &self.sweep_joint {
+            flag(
+                &mut overrides,
+                "sweep.joint",
+                toml::Value::String(j.clone()),
+            )?;
+            let k = integer("--sweep-samples", self.sweep_samples.unwrap_or(16))?;
+            flag(&mut overrides, "sweep.samples", k)?;
         }
         if let Some(n) = &self.near {
             let q = parse_joints(robot, n, degrees, None).context("--near")?;

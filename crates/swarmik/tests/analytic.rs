@@ -360,3 +360,173 @@ fn panda_with_one_joint_sampled() {
         );
     }
 }
+
+/// `nearest_to` polishes only the candidates it needs; its answer must be the solution of
+/// the full set (every lift) nearest the reference, and verify by the model's FK.
+#[test]
+fn nearest_to_is_the_nearest_of_all_solutions() {
+    let robots = [
+        urdf("ur5", "tool0"),
+        urdf("articulated6_big", "tool"),
+        builtin("articulated6_small"),
+    ];
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let opts = AnalyticOptions::default();
+    for robot in &robots {
+        let ik = robot.analytic().unwrap();
+        for _ in 0..200 {
+            let q = random_q(robot, &mut rng);
+            let reference = random_q(robot, &mut rng);
+            let target = robot.fk(&q).unwrap()[0];
+            let plain =
+                |x: &[f64]| -> f64 { x.iter().zip(&reference).map(|(a, b)| (a - b).powi(2)).sum() };
+            let near = ik.nearest_to(&target, &reference, &opts, plain);
+            let best = ik
+                .solve(&target, &opts)
+                .solutions
+                .into_iter()
+                .min_by(|a, b| plain(&a.q).total_cmp(&plain(&b.q)))
+                .unwrap();
+            let s = near.solution.unwrap();
+            assert!(robot.within_limits(&s.q));
+            let (pe, oe) = frame_error(&robot.fk(&s.q).unwrap()[0], &target);
+            assert!(pe <= 1e-12 * robot.reach() && oe <= 1e-12, "{pe} {oe}");
+            assert!(
+                (plain(&s.q) - plain(&best.q)).abs() <= 1e-9,
+                "{}: nearest {:?} vs {:?}",
+                robot.name(),
+                s.q,
+                best.q
+            );
+        }
+    }
+}
+
+/// The closed-form solver is built once per robot and shared by its clones; robots without a
+/// closed form say why.
+#[test]
+fn robot_keeps_its_closed_form_solver() {
+    let robot = urdf("ur5", "tool0");
+    let a = robot.analytic().unwrap() as *const AnalyticIk;
+    let b = robot.analytic().unwrap() as *const AnalyticIk;
+    assert_eq!(a, b);
+    let clone = robot.clone();
+    assert_eq!(clone.analytic().unwrap() as *const AnalyticIk, a);
+    assert_eq!(clone, robot);
+    assert!(matches!(builtin("scara4").analytic(), Err(Refusal::Dof(4))));
+    assert!(matches!(
+        builtin("dual_arm17").analytic(),
+        Err(Refusal::NotSerial(_))
+    ));
+    assert!(matches!(
+        builtin("stanford6").analytic(),
+        Err(Refusal::NotClosedForm(_))
+    ));
+}
+
+/// The default single solve (hybrid) takes the closed form first on a robot with a family
+/// (its answer verified by FK, the nearest branch to the start point), and the numerical path
+/// for goals the closed form does not cover and for robots without a family.
+#[test]
+fn hybrid_tries_the_closed_form_first() {
+    use swarmik::{Goal, Solver};
+    let robot = urdf("ur5", "tool0");
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    for _ in 0..50 {
+        let q = random_q(&robot, &mut rng);
+        let goal = Goal::from_fk(&robot, &q).unwrap();
+        let rep = Solver::default().solve(&robot, &goal).unwrap();
+        assert!(rep.success);
+        assert!(
+            rep.method.starts_with("closed form: three_parallel"),
+            "{}",
+            rep.method
+        );
+        let (pe, oe) = frame_error(&robot.fk(&rep.joints).unwrap()[0], &goal.targets[0].pose);
+        assert!(pe <= 1e-9 && oe <= 1e-9);
+        // The same answer as the closed form's nearest solution to the middle of the limits.
+        let mid = robot.middle();
+        let an = Solver::with_algorithm(swarmik::Algorithm::Analytic)
+            .solve(&robot, &goal)
+            .unwrap();
+        assert_eq!(an.joints, rep.joints);
+        assert!(robot.within_limits(&rep.joints) && mid.len() == 6);
+    }
+    // A position-only goal: the numerical path.
+    let goal = Goal::position_only(vec![[0.3, 0.2, 0.4]]);
+    let rep = Solver::default().solve(&robot, &goal).unwrap();
+    assert_eq!(rep.method, "");
+    // No family: the hybrid as before.
+    let a3 = builtin("articulated3");
+    let goal = Goal::from_fk(&a3, &[0.3, 0.2, -0.4]).unwrap();
+    let rep = Solver::default().solve(&a3, &goal).unwrap();
+    assert!(rep.success && rep.method.is_empty() && rep.refine_iterations > 0);
+}
+
+/// A 7-joint arm through the solver: with a swept joint, every branch of every sample is
+/// returned, each verified by the model's FK; a joint that is not the robot's is an error, and
+/// a sweep on a 6-joint arm takes the numerical path, saying why.
+#[test]
+fn solver_sweeps_a_joint_of_a_7r_arm() {
+    use swarmik::analytic::{AnalyticIk7, Sweep};
+    use swarmik::ik::solve::SolverConfig;
+    use swarmik::{Algorithm, Goal, Solver};
+    let robot = urdf("panda7", "flange");
+    let lock = AnalyticIk7::new(&robot, None).unwrap().lock();
+    let name = robot.joints()[lock].name.clone();
+    let solver = |joint: &str, solutions: usize| {
+        let mut cfg = SolverConfig::for_algorithm(Algorithm::Analytic);
+        cfg.solutions = solutions;
+        cfg.sweep = Some(Sweep {
+            joint: joint.into(),
+            samples: 8,
+        });
+        Solver::new(cfg).unwrap()
+    };
+    let (lo, hi) = (robot.joints()[lock].lower, robot.joints()[lock].upper);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut closed = 0;
+    for _ in 0..40 {
+        let q = random_q(&robot, &mut rng);
+        let goal = Goal::from_fk(&robot, &q).unwrap();
+        let rep = solver(&name, 0).solve(&robot, &goal).unwrap();
+        assert!(
+            rep.method.contains("swept over 8 samples"),
+            "{}",
+            rep.method
+        );
+        if !rep.method.starts_with("closed form: ") {
+            // No sample of the joint leaves the pose reachable inside the limits.
+            assert!(rep.method.contains("finds no solution"), "{}", rep.method);
+            continue;
+        }
+        closed += 1;
+        assert!(rep.success && !rep.solutions.is_empty());
+        for s in &rep.solutions {
+            assert!(robot.within_limits(&s.joints));
+            let (pe, oe) = frame_error(&robot.fk(&s.joints).unwrap()[0], &goal.targets[0].pose);
+            assert!(pe <= 1e-12 * robot.reach() && oe <= 1e-12, "{pe} {oe}");
+            let k = (s.joints[lock] - lo) / (hi - lo) * 7.0;
+            assert!(
+                (k - k.round()).abs() < 1e-9,
+                "not a sample: {}",
+                s.joints[lock]
+            );
+        }
+        // One solution: the first of all (the nearest the middle of the limits).
+        let one = solver(&name, 1).solve(&robot, &goal).unwrap();
+        assert_eq!(one.joints, rep.solutions[0].joints);
+    }
+    assert!(closed >= 30, "{closed} of 40 targets in closed form");
+    let goal = Goal::from_fk(&robot, &robot.middle()).unwrap();
+    assert!(solver("no_such_joint", 0).solve(&robot, &goal).is_err());
+    let ur5 = urdf("ur5", "tool0");
+    let goal = Goal::from_fk(&ur5, &[0.3, -1.2, 1.0, -0.5, 1.1, 0.2]).unwrap();
+    let j0 = ur5.joints()[0].name.clone();
+    let rep = solver(&j0, 0).solve(&ur5, &goal).unwrap();
+    assert!(
+        rep.method.starts_with("numerical: sweeping"),
+        "{}",
+        rep.method
+    );
+}

@@ -34,13 +34,47 @@ pub mod subproblems;
 
 pub use chain::{Chain, NotSerial};
 pub use family::{detect6, Detected, Family};
-pub use sample7r::{AnalyticIk7, Sampling};
+pub use sample7r::{AnalyticIk7, Sampling, Sweep};
 
 use crate::model::{JointKind, Robot};
 use crate::Frame;
 use serde::{Deserialize, Serialize};
 use solve6r::Solver6;
 use std::f64::consts::TAU;
+use std::sync::{Arc, OnceLock};
+
+/// A robot's closed-form solver, or why it has none, built once on first use (held by
+/// [`Robot`]; see [`Robot::analytic`]). Clones share it; it takes no part in comparisons.
+#[derive(Clone, Default)]
+pub struct AnalyticCache(Arc<OnceLock<Result<AnalyticIk, Refusal>>>);
+
+impl AnalyticCache {
+    /// The value, computed by `init` on the first call.
+    pub(crate) fn get_or_init(
+        &self,
+        init: impl FnOnce() -> Result<AnalyticIk, Refusal>,
+    ) -> &Result<AnalyticIk, Refusal> {
+        self.0.get_or_init(init)
+    }
+}
+
+impl std::fmt::Debug for AnalyticCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let state = match self.0.get() {
+            None => "not built",
+            Some(Ok(_)) => "closed form",
+            Some(Err(_)) => "none",
+        };
+        write!(f, "AnalyticCache({state})")
+    }
+}
+
+impl PartialEq for AnalyticCache {
+    /// Always equal: the cache is a function of the robot's geometry.
+    fn eq(&self, _: &AnalyticCache) -> bool {
+        true
+    }
+}
 
 /// Why a robot has no closed-form solver here.
 #[derive(Debug, Clone, PartialEq)]
@@ -124,6 +158,17 @@ pub struct AnalyticSolution {
     pub position_error: f64,
     /// Rotation error (rad).
     pub orientation_error: f64,
+}
+
+/// The solution of [`AnalyticIk::nearest_to`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct AnalyticNearest {
+    /// The verified solution nearest the reference, if any lies inside the limits.
+    pub solution: Option<AnalyticSolution>,
+    /// The pose is singular: some joint angle is free over a continuum.
+    pub continuum: bool,
+    /// Candidate branches the closed form produced.
+    pub candidates: usize,
 }
 
 /// Every solution of a target.
@@ -211,10 +256,9 @@ impl AnalyticIk {
         &self.chain
     }
 
-    /// Every solution for the end-effector pose `target` (base frame, robot unit).
-    pub fn solve(&self, target: &Frame, opts: &AnalyticOptions) -> AnalyticSet {
-        let pose = (target.rotation_matrix(), target.translation());
-        let cands = if self.detected.reversed {
+    /// The candidate branches of `target` in the robot's joint order (not yet polished).
+    fn candidates(&self, target: &Frame) -> solve6r::Candidates {
+        if self.detected.reversed {
             let inv = target.inverse();
             let mut c = self
                 .solver
@@ -227,8 +271,15 @@ impl AnalyticIk {
             }
             c
         } else {
-            self.solver.candidates(&pose)
-        };
+            self.solver
+                .candidates(&(target.rotation_matrix(), target.translation()))
+        }
+    }
+
+    /// Every solution for the end-effector pose `target` (base frame, robot unit).
+    pub fn solve(&self, target: &Frame, opts: &AnalyticOptions) -> AnalyticSet {
+        let pose = (target.rotation_matrix(), target.translation());
+        let cands = self.candidates(target);
         let pos_goal = 1e-13 * self.scale;
         let (pos_ok, ori_ok) = (opts.accept_position * self.scale, opts.accept_orientation);
         let mut set = AnalyticSet {
@@ -284,6 +335,81 @@ impl AnalyticIk {
             .solutions
             .into_iter()
             .min_by(|a, b| dist(&a.q).total_cmp(&dist(&b.q)))
+    }
+
+    /// The solution nearest `reference` by `key` (smallest first; `key` sees full joint
+    /// vectors inside the limits), each joint lifted to the in-range value `q + 2πk` nearest
+    /// `reference`. Only the candidates needed are polished: in the order of their key before
+    /// polishing, the first that verifies (as in [`AnalyticIk::solve`]) and lies inside the
+    /// limits is returned.
+    pub fn nearest_to<K: PartialOrd>(
+        &self,
+        target: &Frame,
+        reference: &[f64],
+        opts: &AnalyticOptions,
+        key: impl Fn(&[f64]) -> K,
+    ) -> AnalyticNearest {
+        let cands = self.candidates(target);
+        let mut out = AnalyticNearest {
+            solution: None,
+            continuum: cands.continuum,
+            candidates: cands.q.len(),
+        };
+        // Each candidate's lift and key before polishing, best first.
+        let mut order: Vec<(K, usize)> = cands
+            .q
+            .iter()
+            .enumerate()
+            .filter_map(|(i, q)| self.lift_near(q, reference).map(|l| (key(&l), i)))
+            .collect();
+        order.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
+        let pose = (target.rotation_matrix(), target.translation());
+        let pos_goal = 1e-13 * self.scale;
+        let (pos_ok, ori_ok) = (opts.accept_position * self.scale, opts.accept_orientation);
+        for (_, i) in order {
+            let mut q = cands.q[i];
+            let (pe, oe) = self
+                .chain
+                .polish6(&mut q, &pose, opts.polish_steps, pos_goal, 1e-13);
+            if !(pe <= pos_ok && oe <= ori_ok) {
+                continue;
+            }
+            if let Some(l) = self.lift_near(&q, reference) {
+                out.solution = Some(AnalyticSolution {
+                    q: l.to_vec(),
+                    position_error: pe,
+                    orientation_error: oe,
+                });
+                break;
+            }
+        }
+        out
+    }
+
+    /// `q` with each joint at its in-range value `q + 2πk` nearest `reference`, or `None`
+    /// when some joint has none.
+    fn lift_near(&self, q: &[f64; 6], reference: &[f64]) -> Option<[f64; 6]> {
+        let mut out = [0.0; 6];
+        for j in 0..6 {
+            let (lo, hi) = (self.lower[j], self.upper[j]);
+            let tol = 1e-12 * (1.0 + lo.abs().max(hi.abs()));
+            let x = subproblems::wrap(q[j]);
+            if hi - lo + 2.0 * tol < TAU && x >= lo - tol && x <= hi + tol {
+                // A range narrower than 2π holding `x`: `x` is the only lift (the general
+                // formula below gives the same).
+                out[j] = x.clamp(lo, hi);
+                continue;
+            }
+            let k0 = ((lo - tol - x) / TAU).ceil();
+            let v0 = x + k0 * TAU;
+            if v0 > hi + tol {
+                return None;
+            }
+            let n = ((hi + tol - v0) / TAU).floor();
+            let k = ((reference[j] - v0) / TAU).round().clamp(0.0, n);
+            out[j] = (v0 + k * TAU).clamp(lo, hi);
+        }
+        Some(out)
     }
 
     /// Calls `emit` with every lift of `q` (angles in (-π, π]) into the limits.
@@ -344,7 +470,27 @@ pub fn solve_goal(
     goal: &crate::goal::Goal,
     lifts: Lifts,
 ) -> std::result::Result<(Detected, AnalyticSet), String> {
-    let ik = AnalyticIk::new(robot).map_err(|r| r.to_string())?;
+    let (ik, pose) = applicable(robot, goal)?;
+    let opts = AnalyticOptions {
+        lifts,
+        ..AnalyticOptions::default()
+    };
+    Ok((ik.detected(), ik.solve(pose, &opts)))
+}
+
+/// The robot's closed-form solver (cached in the robot) and the goal's one full-pose target,
+/// or why the closed form does not apply to this robot and goal.
+pub fn applicable<'a>(
+    robot: &'a Robot,
+    goal: &'a crate::goal::Goal,
+) -> std::result::Result<(&'a AnalyticIk, &'a Frame), String> {
+    let ik = robot.analytic().map_err(|r| r.to_string())?;
+    Ok((ik, full_pose_target(goal)?))
+}
+
+/// The goal's one full-pose target (no per-axis tolerances), or why the closed forms do not
+/// apply to it.
+pub fn full_pose_target(goal: &crate::goal::Goal) -> std::result::Result<&Frame, String> {
     let [t] = goal.targets.as_slice() else {
         return Err("the goal has several targets".into());
     };
@@ -354,9 +500,5 @@ pub fn solve_goal(
     if t.axis_tolerance.is_some() {
         return Err("per-axis tolerances (the closed forms solve the exact pose)".into());
     }
-    let opts = AnalyticOptions {
-        lifts,
-        ..AnalyticOptions::default()
-    };
-    Ok((ik.detected(), ik.solve(&t.pose, &opts)))
+    Ok(&t.pose)
 }

@@ -14,6 +14,20 @@ use super::subproblems::wrap;
 use super::{AnalyticOptions, AnalyticSolution, Refusal};
 use crate::model::{JointKind, Robot};
 use crate::Frame;
+use serde::{Deserialize, Serialize};
+
+/// A joint of a 7-joint arm swept by the closed form: held at `samples` values evenly spaced
+/// over its range ([`Sampling::Uniform`]), the 6R arm left solved in closed form at each
+/// (`sweep = {joint = "NAME", samples = K}` in a solver configuration; `--sweep-joint NAME
+/// --sweep-samples K` in the CLI).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sweep {
+    /// The joint's name.
+    pub joint: String,
+    /// Number of values (at least 1; one value = the middle of the range).
+    pub samples: usize,
+}
 
 /// Which values the locked joint takes.
 #[derive(Debug, Clone, PartialEq)]

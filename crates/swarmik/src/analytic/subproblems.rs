@@ -244,6 +244,10 @@ pub fn sp2(p1: &Vector3<f64>, p2: &Vector3<f64>, k1: &Vector3<f64>, k2: &Vector3
 #[inline]
 pub fn wrap(t: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
+    // Most angles are already in range (`t % TAU` would return them unchanged).
+    if t > -PI && t <= PI {
+        return t;
+    }
     let mut r = t % TAU;
     if r > PI {
         r -= TAU;

@@ -224,9 +224,20 @@ impl<'a> PoseObjective<'a> {
 
     /// Errors and success of joint vector `q` (checked independently by single FK).
     pub fn report(&self, ws: &mut PoseWorkspace, q: &[f64]) -> PoseReport {
+        self.report_in(&mut ws.single, &mut ws.poses, q)
+    }
+
+    /// [`PoseObjective::report`] with only the scratch space it needs: an FK workspace of the
+    /// robot and one frame per end-effector.
+    pub fn report_in(
+        &self,
+        single: &mut FkWorkspace,
+        poses: &mut [Frame],
+        q: &[f64],
+    ) -> PoseReport {
         let ne = self.robot.end_effectors().len();
-        let poses = &mut ws.poses[..ne];
-        self.robot.fk_into(q, &mut ws.single, poses);
+        let poses = &mut poses[..ne];
+        self.robot.fk_into(q, single, poses);
         let mut pe = Vec::with_capacity(ne);
         let mut oe = Vec::with_capacity(ne);
         let mut ok = self.robot.within_limits(q);

@@ -89,6 +89,10 @@ pub struct SolverConfig {
     pub solutions: usize,
     /// Prefer solutions close to these joints.
     pub near: Option<Vec<f64>>,
+    /// 7-joint arms: the closed form sweeps this joint (see `docs/analytic.md`), wherever it
+    /// is tried (`analytic`, the hybrid's single solve, all solutions with the hybrid or LM).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<crate::analytic::Sweep>,
 }
 
 impl Default for SolverConfig {
@@ -124,6 +128,7 @@ impl SolverConfig {
             timeout_ms: None,
             solutions: 1,
             near: None,
+            sweep: None,
         }
     }
 
@@ -305,6 +310,14 @@ impl Solver {
                 "lm_restarts, hybrid.max_attempts, hybrid.lm_attempts and hybrid.polish_every must be at least 1".into(),
             ));
         }
+        if let Some(sw) = &cfg.sweep {
+            if sw.samples == 0 {
+                return Err(Error::InvalidConfig(format!(
+                    "sweep: samples must be at least 1 (joint `{}`)",
+                    sw.joint
+                )));
+            }
+        }
         let refine = cfg.refine.check()?.with_tolerances(cfg.tolerances)?;
         Ok(Solver {
             cfg,
@@ -437,21 +450,40 @@ impl Solver {
             self.cfg.lambda_m_per_rad,
             self.cfg.tolerances,
         )?;
-        let mut ws = obj.workspace();
-        // The closed form, where the robot's family allows it: for `analytic`, and for all
-        // solutions with the hybrid or LM.
+        // The closed form, where the robot's family allows it: for `analytic`, for all
+        // solutions with the hybrid or LM, and as the default single solve's first try.
         let mut method = String::new();
         let alg = self.cfg.algorithm;
-        if alg == Algorithm::Analytic
-            || (self.cfg.solutions == 0 && matches!(alg, Algorithm::Hybrid | Algorithm::Lm))
-        {
-            // One solution wanted: each branch once (its lift nearest the middle of the range).
-            let lifts = if self.cfg.solutions == 1 {
-                crate::analytic::Lifts::Nearest
-            } else {
-                crate::analytic::Lifts::All
-            };
-            match crate::analytic::solve_goal(robot, goal, lifts) {
+        let one = self.cfg.solutions == 1;
+        let closed_form_all = !one
+            && (alg == Algorithm::Analytic
+                || (self.cfg.solutions == 0 && matches!(alg, Algorithm::Hybrid | Algorithm::Lm)));
+        if let Some(sw) = &self.cfg.sweep {
+            if closed_form_all || (one && matches!(alg, Algorithm::Analytic | Algorithm::Hybrid)) {
+                match self.closed_form_swept(&obj, sw, seed)? {
+                    Ok(mut rep) if alg == Algorithm::Analytic || !one || rep.success => {
+                        rep.time_us = start.elapsed().as_secs_f64() * 1e6;
+                        return Ok(rep);
+                    }
+                    Ok(_) => {}
+                    Err(why) => method = why,
+                }
+            }
+        } else if one && matches!(alg, Algorithm::Analytic | Algorithm::Hybrid) {
+            match self.closed_form_single(&obj, seed) {
+                // The hybrid takes the closed form's answer only when it meets the tolerances.
+                Ok(mut rep) if alg == Algorithm::Analytic || rep.success => {
+                    rep.time_us = start.elapsed().as_secs_f64() * 1e6;
+                    return Ok(rep);
+                }
+                Ok(_) => {}
+                Err(why) if alg == Algorithm::Analytic => method = why,
+                Err(_) => {}
+            }
+        }
+        let mut ws = obj.workspace();
+        if closed_form_all && self.cfg.sweep.is_none() {
+            match crate::analytic::solve_goal(robot, goal, crate::analytic::Lifts::All) {
                 Ok((det, set)) if !set.solutions.is_empty() => {
                     let mut rep = self.closed_form_report(&obj, &mut ws, det, set, seed);
                     rep.time_us = start.elapsed().as_secs_f64() * 1e6;
@@ -504,9 +536,13 @@ impl Solver {
         q: &[f64],
         seed: u64,
     ) -> SolveReport {
-        let pr = obj.report(ws, q);
+        self.report_of(obj.report(ws, q), q.to_vec(), seed)
+    }
+
+    /// The report of joint vector `q` with its errors `pr`, nothing counted yet.
+    fn report_of(&self, pr: super::objective::PoseReport, q: Vec<f64>, seed: u64) -> SolveReport {
         SolveReport {
-            joints: q.to_vec(),
+            joints: q,
             success: pr.success,
             position_error: pr.position_error,
             orientation_error: pr.orientation_error,
@@ -522,6 +558,106 @@ impl Solver {
             searched_globally: false,
             solutions: Vec::new(),
         }
+    }
+
+    /// The closed form's solution nearest the start point (the `near` joints, or the middle
+    /// of the limits): each joint at its lift nearest the start, the branches in the order of
+    /// the normalised distance ([`crate::ik::solutions::normalised_distance`], the plain
+    /// distance breaking ties), only the nearest polished. `Err` says why the numerical path
+    /// is taken (the report's `method`).
+    fn closed_form_single(
+        &self,
+        obj: &PoseObjective<'_>,
+        seed: u64,
+    ) -> std::result::Result<SolveReport, String> {
+        let robot = obj.robot();
+        let (ik, pose) = crate::analytic::applicable(robot, obj.goal())
+            .map_err(|w| format!("numerical: {w}"))?;
+        let reference = self.start_point(robot);
+        let near = ik.nearest_to(
+            pose,
+            &reference,
+            &crate::analytic::AnalyticOptions::default(),
+            |q| {
+                let plain: f64 = q.iter().zip(&reference).map(|(a, b)| (a - b).powi(2)).sum();
+                (
+                    crate::ik::solutions::normalised_distance(robot, q, &reference),
+                    plain,
+                )
+            },
+        );
+        let det = ik.detected();
+        let Some(sol) = near.solution else {
+            return Err(format!(
+                "numerical: the closed form ({}) finds no solution inside the limits",
+                det.label()
+            ));
+        };
+        let mut single = crate::kinematics::FkWorkspace::new(robot);
+        let mut poses = vec![crate::Frame::IDENTITY; robot.end_effectors().len()];
+        let pr = obj.report_in(&mut single, &mut poses, &sol.q);
+        let mut rep = self.report_of(pr, sol.q, seed);
+        rep.stop = if rep.success {
+            StopReason::GoalReached
+        } else {
+            StopReason::AttemptsExhausted
+        };
+        rep.evaluations = near.candidates as u64;
+        rep.method = closed_form_method(det, near.continuum);
+        Ok(rep)
+    }
+
+    /// The closed form of a 7-joint arm with `sweep`'s joint held at its samples: every
+    /// branch of every sample, nearest the start point first ([`Solver::closed_form_report`]).
+    /// The inner `Err` says why the numerical path is taken; an unknown joint is an error.
+    fn closed_form_swept(
+        &self,
+        obj: &PoseObjective<'_>,
+        sweep: &crate::analytic::Sweep,
+        seed: u64,
+    ) -> Result<std::result::Result<SolveReport, String>> {
+        use crate::analytic::{AnalyticIk7, AnalyticOptions, AnalyticSet, Sampling};
+        let robot = obj.robot();
+        let Some(j) = robot.joints().iter().position(|x| x.name == sweep.joint) else {
+            let names: Vec<&str> = robot.joints().iter().map(|x| x.name.as_str()).collect();
+            return Err(Error::InvalidConfig(format!(
+                "sweep: no joint `{}` (the joints are: {})",
+                sweep.joint,
+                names.join(", ")
+            )));
+        };
+        let pose = match crate::analytic::full_pose_target(obj.goal()) {
+            Ok(p) => p,
+            Err(why) => return Ok(Err(format!("numerical: {why}"))),
+        };
+        let ik = match AnalyticIk7::new(robot, Some(j)) {
+            Ok(ik) => ik,
+            Err(why) => return Ok(Err(format!("numerical: sweeping `{}`: {why}", sweep.joint))),
+        };
+        let det = ik.detected();
+        let sets = ik.solve(
+            pose,
+            &Sampling::Uniform(sweep.samples),
+            &AnalyticOptions::default(),
+        );
+        let mut set = AnalyticSet::default();
+        for s in sets {
+            set.continuum |= s.continuum;
+            set.branches += s.solutions.len();
+            set.solutions.extend(s.solutions);
+        }
+        set.candidates = set.branches;
+        let how = format!("`{}` swept over {} samples", sweep.joint, sweep.samples);
+        if set.solutions.is_empty() {
+            return Ok(Err(format!(
+                "numerical: the closed form ({}, {how}) finds no solution inside the limits",
+                det.label()
+            )));
+        }
+        let mut ws = obj.workspace();
+        let mut rep = self.closed_form_report(obj, &mut ws, det, set, seed);
+        rep.method = format!("{}, {how}", rep.method);
+        Ok(Ok(rep))
     }
 
     /// The report of a closed-form solve: every solution, nearest the start point first (by
@@ -556,15 +692,7 @@ impl Solver {
             StopReason::AttemptsExhausted
         };
         rep.evaluations = set.candidates as u64;
-        rep.method = format!(
-            "closed form: {}{}",
-            det.label(),
-            if set.continuum {
-                " (singular: a continuum, one representative per branch)"
-            } else {
-                ""
-            }
-        );
+        rep.method = closed_form_method(det, set.continuum);
         if self.cfg.solutions != 1 {
             let k = if self.cfg.solutions == 0 {
                 sols.len()
@@ -807,9 +935,19 @@ impl Solver {
     }
 }
 
-/// The time left until `d`, in milliseconds (fractions kept: the swarm honours sub-millisecond
-/// budgets); at least one nanosecond, so that a spent budget stops the swarm after its
-/// initial evaluation.
+/// The report's `method` for a closed-form answer.
+fn closed_form_method(det: crate::analytic::Detected, continuum: bool) -> String {
+    format!(
+        "closed form: {}{}",
+        det.label(),
+        if continuum {
+            " (singular: a continuum, one representative per branch)"
+        } else {
+            ""
+        }
+    )
+}
+
 /// The hybrid's rule for its best answer so far: a success beats a failure, otherwise the
 /// lower fitness wins.
 fn keep_better(best: &mut Option<(f64, SolveReport)>, f: f64, cand: SolveReport) {
@@ -821,6 +959,9 @@ fn keep_better(best: &mut Option<(f64, SolveReport)>, f: f64, cand: SolveReport)
     }
 }
 
+/// The time left until `d`, in milliseconds (fractions kept: the swarm honours sub-millisecond
+/// budgets); at least one nanosecond, so that a spent budget stops the swarm after its
+/// initial evaluation.
 fn remaining_ms(d: Instant) -> f64 {
     (d.saturating_duration_since(Instant::now()).as_secs_f64() * 1e3).max(1e-6)
 }

@@ -364,6 +364,9 @@ pub struct Robot {
     reach: f64,
     /// A reference joint vector (the paper's ideal parameters), if the file gives one.
     ideal_joints: Option<Vec<f64>>,
+    /// The closed-form solver (or why there is none), built on first use
+    /// ([`Robot::analytic`]); shared by clones, which have the same geometry.
+    analytic: crate::analytic::AnalyticCache,
 }
 
 /// An end-effector as given to [`Robot::try_new`]: name, segment index and tool transform.
@@ -555,6 +558,7 @@ impl Robot {
             joint_map,
             reach: reach.max(f64::MIN_POSITIVE),
             ideal_joints: None,
+            analytic: crate::analytic::AnalyticCache::default(),
         })
     }
 
@@ -568,6 +572,17 @@ impl Robot {
     pub fn with_ideal_joints(mut self, q: Vec<f64>) -> Robot {
         self.ideal_joints = Some(q);
         self
+    }
+
+    /// The robot's closed-form IK solver ([`crate::analytic::AnalyticIk`]), or why it has
+    /// none. Detected on the first call and kept with the robot (the model is immutable), so
+    /// repeated solves pay for the family detection once.
+    pub fn analytic(
+        &self,
+    ) -> std::result::Result<&crate::analytic::AnalyticIk, &crate::analytic::Refusal> {
+        self.analytic
+            .get_or_init(|| crate::analytic::AnalyticIk::new(self))
+            .as_ref()
     }
 
     /// The reference ("ideal") joint vector, if any.
