@@ -617,3 +617,34 @@ fn analytic_says_which_path_answered() {
         .unwrap()
         .starts_with("numerical: family spherical"));
 }
+
+#[test]
+fn seven_joint_arm_swept_in_closed_form() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/urdf/panda7.urdf");
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "solve",
+            "--robot",
+            root,
+            "--base",
+            "base_link",
+            "--tip",
+            "flange",
+            "--target-joints",
+            "0.3,-0.4,0.2,-2.0,0.1,1.8,0.5",
+            "--json",
+        ];
+        a.extend_from_slice(extra);
+        swarmik(&a)
+    };
+    let o = args(&["--solutions", "all", "--sweep-joint", "joint7", "--sweep-samples", "5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(stdout(&o).trim());
+    let m = v["method"].as_str().unwrap();
+    assert!(m.starts_with("closed form: ") && m.contains("`joint7` swept over 5 samples"), "{m}");
+    assert!(!v["solutions"].as_array().unwrap().is_empty());
+    // A joint the robot does not have: an error, not a silent numerical answer.
+    let o = args(&["--algorithm", "analytic", "--sweep-joint", "joint9"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("no joint `joint9`"), "{}", stderr(&o));
+}

@@ -13,7 +13,7 @@
 //! every solution swarmik's closed form returns. Timing per target (median over `REPEAT`
 //! calls, one core): all branches (`AnalyticIk::solve`, each branch lifted once), all branches
 //! with every lift inside the limits, one solution (`AnalyticIk::nearest`),
-//! and the full `Solver` path (`--algorithm analytic`, the robot's family detected per call).
+//! and the full `Solver` path (`--algorithm analytic`; the closed form is built once per robot).
 
 use rand::{Rng, SeedableRng};
 use serde_json::json;

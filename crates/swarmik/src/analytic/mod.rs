@@ -395,19 +395,29 @@ impl AnalyticIk {
             let tol = 1e-12 * (1.0 + lo.abs().max(hi.abs()));
             let x = subproblems::wrap(q[j]);
             if hi - lo + 2.0 * tol < TAU && x >= lo - tol && x <= hi + tol {
-                // A range narrower than 2π holding `x`: `x` is the only lift (the general
-                // formula below gives the same).
+                // A range narrower than 2π holding `x`: `x` is its only lift.
                 out[j] = x.clamp(lo, hi);
                 continue;
             }
-            let k0 = ((lo - tol - x) / TAU).ceil();
-            let v0 = x + k0 * TAU;
-            if v0 > hi + tol {
+            // The lift nearest the reference, then the nearest inside the range, if any.
+            // Rounding by conversion: `round` is a library call on the baseline x86-64 target.
+            let t = (reference[j] - x) / TAU;
+            let k = if t >= 0.0 {
+                (t + 0.5) as i64
+            } else {
+                -((0.5 - t) as i64)
+            };
+            let mut v = x + k as f64 * TAU;
+            while v < lo - tol {
+                v += TAU;
+            }
+            while v > hi + tol {
+                v -= TAU;
+            }
+            if v < lo - tol {
                 return None;
             }
-            let n = ((hi + tol - v0) / TAU).floor();
-            let k = ((reference[j] - v0) / TAU).round().clamp(0.0, n);
-            out[j] = (v0 + k * TAU).clamp(lo, hi);
+            out[j] = v.clamp(lo, hi);
         }
         Some(out)
     }
