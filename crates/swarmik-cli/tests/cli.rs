@@ -637,11 +637,21 @@ fn seven_joint_arm_swept_in_closed_form() {
         a.extend_from_slice(extra);
         swarmik(&a)
     };
-    let o = args(&["--solutions", "all", "--sweep-joint", "joint7", "--sweep-samples", "5"]);
+    let o = args(&[
+        "--solutions",
+        "all",
+        "--sweep-joint",
+        "joint7",
+        "--sweep-samples",
+        "5",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v = json(stdout(&o).trim());
     let m = v["method"].as_str().unwrap();
-    assert!(m.starts_with("closed form: ") && m.contains("`joint7` swept over 5 samples"), "{m}");
+    assert!(
+        m.starts_with("closed form: ") && m.contains("`joint7` swept over 5 samples"),
+        "{m}"
+    );
     assert!(!v["solutions"].as_array().unwrap().is_empty());
     // A joint the robot does not have: an error, not a silent numerical answer.
     let o = args(&["--algorithm", "analytic", "--sweep-joint", "joint9"]);
