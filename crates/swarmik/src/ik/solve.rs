@@ -476,8 +476,7 @@ impl Solver {
         if let Some(sw) = &self.cfg.sweep {
             if closed_form_all || (one && matches!(alg, Algorithm::Analytic | Algorithm::Hybrid)) {
                 match self.closed_form_swept(&obj, sw, seed)? {
-                    Ok(mut rep) if alg == Algorithm::Analytic || !one || rep.success => {
-                        rep.time_us = start.elapsed().as_secs_f64() * 1e6;
+                    Ok(rep) if alg == Algorithm::Analytic || !one || rep.success => {
                         return Ok(rep);
                     }
                     Ok(_) => {}
@@ -487,8 +486,7 @@ impl Solver {
         } else if one && matches!(alg, Algorithm::Analytic | Algorithm::Hybrid) {
             match self.closed_form_single(&obj, seed) {
                 // The hybrid takes the closed form's answer only when it meets the tolerances.
-                Ok(mut rep) if alg == Algorithm::Analytic || rep.success => {
-                    rep.time_us = start.elapsed().as_secs_f64() * 1e6;
+                Ok(rep) if alg == Algorithm::Analytic || rep.success => {
                     return Ok(rep);
                 }
                 Ok(_) => {}
