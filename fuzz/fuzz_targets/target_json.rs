@@ -1,5 +1,6 @@
 //! A target file (JSON) and a targets file (JSON lines) from arbitrary bytes, read with the
-//! library's `Target` as the command line reads them, for a 3-joint and a two-arm robot.
+//! library's `Target` as the command line reads them, for a 3-joint and a two-arm robot, with
+//! the target's own `lock` applied.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -22,6 +23,10 @@ fuzz_target!(|data: &[u8]| {
         for v in &values {
             if let Ok(t) = swarmik::Target::from_json(v) {
                 let _ = t.to_goal(&robot);
+                // The target's own `lock`, merged over a command-line one.
+                if let Ok(locked) = t.locked_robot(&robot, &[("j1".to_string(), 0.1)]) {
+                    let _ = t.to_goal(&locked);
+                }
             }
         }
     }
