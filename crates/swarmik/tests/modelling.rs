@@ -384,6 +384,61 @@ fn locking_a_mimic_leader_holds_its_followers() {
     }
 }
 
+#[test]
+fn a_targets_own_lock_merges_over_the_given_locks() {
+    let r = mimic_robot(&["finger_a", "finger_b"]);
+    let given = [("j1".to_string(), 0.1), ("j2".to_string(), -0.4)];
+    // The target holds j2 at 0.5 (over the given -0.4) and j4 at 0.3; j1 stays at 0.1.
+    let t: swarmik::Target =
+        r#"{"joints": [0.1, 0.5, 0.3, -0.7, 0.01], "lock": {"j2": 0.5, "j4": 0.3}}"#
+            .parse()
+            .expect("target");
+    let locked = t.locked_robot(&r, &given).expect("lock");
+    let names: Vec<&str> = locked.joints().iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(names, ["j6", "fa"]);
+    let roles: Vec<_> = locked.joint_map().joints().iter().map(|m| m.role).collect();
+    assert_eq!(roles[0], JointRole::Locked(0.1));
+    assert_eq!(roles[1], JointRole::Locked(0.5));
+    assert_eq!(roles[3], JointRole::Locked(0.3));
+    // `joints` lists every joint but the followers: the target is the full robot's FK there.
+    let goal = t.to_goal(&locked).expect("goal");
+    let full = r.fk(&[0.1, 0.5, 0.3, -0.7, 0.01]).expect("fk");
+    for (a, b) in goal.targets.iter().zip(&full) {
+        for i in 0..3 {
+            assert!(
+                (a.pose.p[i] - b.p[i]).abs() < 1e-12,
+                "{:?} vs {:?}",
+                a.pose.p,
+                b.p
+            );
+        }
+    }
+    let rep = Solver::default()
+        .solve_seeded(&locked, &goal, 3)
+        .expect("solves");
+    assert!(rep.success, "{rep:?}");
+    let listed = locked.joint_map().listed_values(&rep.joints);
+    assert_eq!(listed.len(), 5);
+    assert_eq!((listed[0], listed[1], listed[2]), (0.1, 0.5, 0.3));
+    // Errors name the joint.
+    for (lock, words) in [
+        (
+            r#"{"j3": 0.1}"#,
+            vec!["`lock`", "`j3` mimics `j2`", "lock `j2` instead"],
+        ),
+        (r#"{"nope": 0.1}"#, vec!["`lock`", "cannot lock `nope`"]),
+        (
+            r#"{"j4": 2.5}"#,
+            vec!["`lock`", "`j4`", "outside its limits"],
+        ),
+    ] {
+        let t: swarmik::Target = format!(r#"{{"joints": [0], "lock": {lock}}}"#)
+            .parse()
+            .expect("target");
+        mentions(&t.locked_robot(&r, &given).unwrap_err().to_string(), &words);
+    }
+}
+
 // ------------------------------------------------------------ frames
 
 #[test]

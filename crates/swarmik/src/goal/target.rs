@@ -5,8 +5,9 @@
 //! the robot's unit; a 3×4 matrix is completed with `[0, 0, 0, 1]`) or `{"joints": [...]}`
 //! (target = FK of those joints, radians / robot unit, inside the limits). Optional fields:
 //! `"position_only": true` (ignore the rotations), `"axis_tolerance": [x, y, z, rx, ry, rz]`
-//! (per-axis tolerances for every end-effector, see [`EeTarget::axis_tolerance`]) and `"id"`
-//! (any JSON value, carried through).
+//! (per-axis tolerances for every end-effector, see [`EeTarget::axis_tolerance`]), `"lock":
+//! {"NAME": VALUE, ...}` (joints held for this target, radians / robot unit, see
+//! [`Target::locked_robot`]) and `"id"` (any JSON value, carried through).
 //!
 //! ```
 //! use swarmik::goal::Target;
@@ -46,9 +47,19 @@ pub struct Target {
     pub axis_tolerance: Option<[f64; 6]>,
     /// The caller's identifier, carried through unchanged.
     pub id: Option<Value>,
+    /// Joints held for this target only: (name, value in radians or the robot's length unit),
+    /// in the file's order; empty without a `lock` field. See [`Target::locked_robot`].
+    pub lock: Vec<(String, f64)>,
 }
 
-const FIELDS: [&str; 5] = ["poses", "joints", "position_only", "axis_tolerance", "id"];
+const FIELDS: [&str; 6] = [
+    "poses",
+    "joints",
+    "position_only",
+    "axis_tolerance",
+    "lock",
+    "id",
+];
 
 fn bad(m: impl Into<String>) -> Error {
     Error::InvalidTarget(m.into())
@@ -105,19 +116,96 @@ impl Target {
                 Some(arr)
             }
         };
+        let lock = match obj.get("lock") {
+            None => Vec::new(),
+            Some(Value::Object(m)) => m
+                .iter()
+                .map(|(k, v)| {
+                    let x = v.as_f64().ok_or_else(|| {
+                        bad(format!(
+                            "`lock`: the value of joint `{k}` is not a number: {}",
+                            short(v)
+                        ))
+                    })?;
+                    if !x.is_finite() {
+                        return Err(bad(format!(
+                            "`lock`: the value of joint `{k}` is not finite"
+                        )));
+                    }
+                    Ok((k.clone(), x))
+                })
+                .collect::<Result<_>>()?,
+            Some(v) => {
+                return Err(bad(format!(
+                    "`lock` must be an object of joint names and values, e.g. {{\"elbow\": 0.3}}, got {}",
+                    short(v)
+                )))
+            }
+        };
         Ok(Target {
             poses,
             position_only,
             axis_tolerance,
             id: obj.get("id").cloned(),
+            lock,
+        })
+    }
+
+    /// `locks` with this target's own [`Target::lock`] merged over them: a joint in both
+    /// takes the target's value (in the place `locks` gives it), the target's other joints
+    /// follow in its order.
+    pub fn merged_lock(&self, locks: &[(String, f64)]) -> Vec<(String, f64)> {
+        let mut out: Vec<(String, f64)> = locks
+            .iter()
+            .map(|(name, v)| {
+                let own = self.lock.iter().find(|(n, _)| n == name);
+                (name.clone(), own.map_or(*v, |(_, x)| *x))
+            })
+            .collect();
+        for (name, v) in &self.lock {
+            if !out.iter().any(|(n, _)| n == name) {
+                out.push((name.clone(), *v));
+            }
+        }
+        out
+    }
+
+    /// The robot this target is solved on: `robot` (without locked joints) with `locks` and
+    /// the target's own `lock` merged over them ([`Target::merged_lock`]) held
+    /// ([`Robot::lock`]); a copy of `robot` when neither locks anything. Errors
+    /// ([`Error::InvalidTarget`]) name the joint: an unknown name, a mimic follower, a
+    /// non-finite value or one outside the joint's limits, every joint locked.
+    pub fn locked_robot(&self, robot: &Robot, locks: &[(String, f64)]) -> Result<Robot> {
+        let merged = self.merged_lock(locks);
+        if merged.is_empty() {
+            return Ok(robot.clone());
+        }
+        robot.lock(&merged).map_err(|e| match e {
+            Error::InvalidRobot(m) => bad(format!("`lock`: {m}")),
+            other => other,
         })
     }
 
     /// The goal this target sets for `robot`, checked ([`Goal::check`]); joints are checked
-    /// against the limits first.
+    /// against the limits first. With locked joints, `joints` may give the robot's variables
+    /// or every listed joint ([`crate::model::JointMap::listed`]) with the locked ones at
+    /// their locked values.
     pub fn to_goal(&self, robot: &Robot) -> Result<Goal> {
         let poses: Vec<Frame> = match &self.poses {
             TargetPoses::Joints(q) => {
+                let map = robot.joint_map();
+                let variables;
+                let q = if q.len() != robot.dof()
+                    && map.has_locked()
+                    && q.len() == map.listed().len()
+                {
+                    variables = map
+                        .variables_from_listed(q)
+                        .map_err(|e| bad(format!("target joints: {e}")))?;
+                    &variables
+                } else {
+                    q
+                };
                 robot
                     .check_joints(q)
                     .map_err(|e| bad(format!("target joints: {e}")))?;
@@ -182,6 +270,17 @@ impl From<Target> for Value {
         }
         if let Some(a) = t.axis_tolerance {
             m.insert("axis_tolerance".into(), serde_json::json!(a));
+        }
+        if !t.lock.is_empty() {
+            m.insert(
+                "lock".into(),
+                Value::Object(
+                    t.lock
+                        .into_iter()
+                        .map(|(k, v)| (k, serde_json::json!(v)))
+                        .collect(),
+                ),
+            );
         }
         Value::Object(m)
     }
@@ -313,6 +412,11 @@ mod tests {
                 "poses[0]: a pose must have 4 rows",
             ),
             (r#"{"joints": [1, "x"]}"#, "`joints`[1] is not a number"),
+            (r#"{"joints": [1], "lock": [1]}"#, "`lock` must be an object"),
+            (
+                r#"{"joints": [1], "lock": {"j2": "x"}}"#,
+                "`lock`: the value of joint `j2` is not a number",
+            ),
             (
                 r#"{"joints": [1], "axis_tolerance": [1]}"#,
                 "needs 6 numbers",
@@ -326,6 +430,82 @@ mod tests {
                 "{text}: {e:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_targets_lock_merges_over_the_given_locks(
+    ) -> std::result::Result<(), Box<dyn std::error::Error>> {
+        let t: Target = r#"{"joints": [0.1], "lock": {"j3": 0.25, "j1": -0.5}}"#.parse()?;
+        assert_eq!(
+            t.lock,
+            vec![("j3".to_string(), 0.25), ("j1".to_string(), -0.5)]
+        );
+        let given = [("j1".to_string(), 0.75), ("j2".to_string(), 0.5)];
+        assert_eq!(
+            t.merged_lock(&given),
+            vec![
+                ("j1".to_string(), -0.5),
+                ("j2".to_string(), 0.5),
+                ("j3".to_string(), 0.25)
+            ]
+        );
+        let none: Target = r#"{"joints": [0.1]}"#.parse()?;
+        assert_eq!(none.merged_lock(&given), given.to_vec());
+        // The lock survives the round trip through serde.
+        let back: Target = serde_json::from_str(&serde_json::to_string(&t)?)?;
+        assert_eq!(back, t);
+        Ok(())
+    }
+
+    #[test]
+    fn a_targets_lock_holds_its_joints() -> Result<()> {
+        let robot = Robot::builtin("articulated3")?;
+        let t: Target = r#"{"joints": [0.1, 0.4], "lock": {"j2": 0.2}}"#.parse()?;
+        let locked = t.locked_robot(&robot, &[])?;
+        assert_eq!(locked.dof(), 2);
+        // `joints` are the locked robot's variables, or every listed joint.
+        let goal = t.to_goal(&locked)?;
+        let full = Goal::from_fk(&robot, &[0.1, 0.2, 0.4])?;
+        let (a, b) = (
+            goal.targets[0].pose.to_rows(),
+            full.targets[0].pose.to_rows(),
+        );
+        for (ra, rb) in a.iter().zip(&b) {
+            for (x, y) in ra.iter().zip(rb) {
+                assert!((x - y).abs() < 1e-12, "{a:?} vs {b:?}");
+            }
+        }
+        let listed: Target = r#"{"joints": [0.1, 0.2, 0.4], "lock": {"j2": 0.2}}"#.parse()?;
+        assert_eq!(listed.to_goal(&locked)?, goal);
+        let clash: Target = r#"{"joints": [0.1, 0.3, 0.4], "lock": {"j2": 0.2}}"#.parse()?;
+        let e = clash.to_goal(&locked).unwrap_err().to_string();
+        assert!(e.contains("`j2` is locked at 0.2"), "{e}");
+        // No lock at all: the robot as given.
+        let plain: Target = r#"{"joints": [0.1, 0.2, 0.4]}"#.parse()?;
+        assert_eq!(plain.locked_robot(&robot, &[])?.dof(), 3);
+        for (text, fragment) in [
+            (
+                r#"{"joints": [0], "lock": {"elbow": 0.2}}"#,
+                "cannot lock `elbow`",
+            ),
+            (
+                r#"{"joints": [0], "lock": {"j2": 99}}"#,
+                "outside its limits",
+            ),
+            (
+                r#"{"joints": [0], "lock": {"j1": 0, "j2": 0, "j3": 0}}"#,
+                "every joint is locked",
+            ),
+        ] {
+            let e = text
+                .parse::<Target>()?
+                .locked_robot(&robot, &[])
+                .unwrap_err();
+            assert!(matches!(e, Error::InvalidTarget(_)), "{e:?}");
+            let e = e.to_string();
+            assert!(e.contains("`lock`") && e.contains(fragment), "{text}: {e}");
+        }
+        Ok(())
     }
 
     #[test]
