@@ -11,15 +11,17 @@
 //! Each target's seed comes from the master seed and its line number
 //! ([`swarmik::seed::batch_item`]), so the output is the same for any thread count.
 
+use crate::targets::TargetRobots;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde_json::{json, Value};
+use std::borrow::Cow;
 use std::io::{BufRead, Write};
 use std::path::Path;
 use std::process::ExitCode;
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
-use swarmik::{SolveReport, Solver};
+use swarmik::{Robot, SolveReport, Solver};
 
 /// Lines per chunk: large enough that the end of a chunk (one thread finishing its last
 /// target while the other waits) costs little, small enough to keep memory flat.
@@ -83,20 +85,26 @@ fn write_chunks(path: &Path, rx: Receiver<Done>) -> Result<()> {
     Ok(())
 }
 
-fn solve_line(
-    robot: &swarmik::Robot,
+/// Solves one line: the result and the robot it was solved on (the target's own `lock` held).
+fn solve_line<'a>(
+    robots: &'a TargetRobots,
     solver: &Solver,
     seed: u64,
     n: usize,
     line: &str,
-) -> Result<SolveReport> {
+) -> Result<(SolveReport, Cow<'a, Robot>)> {
     let v: Value = serde_json::from_str(line).context("malformed JSON")?;
-    let goal = crate::targets::goal_from_json(robot, &v)?;
-    Ok(solver.solve_seeded(robot, &goal, swarmik::seed::batch_item(seed, n as u64 - 1))?)
+    let (robot, goal) = robots.goal(&v)?;
+    let r = robots.solver_for(solver, &robot).solve_seeded(
+        &robot,
+        &goal,
+        swarmik::seed::batch_item(seed, n as u64 - 1),
+    )?;
+    Ok((r, robot))
 }
 
 fn solve_chunk(
-    robot: &swarmik::Robot,
+    robots: &TargetRobots,
     solver: &Solver,
     seed: u64,
     lines: &Lines,
@@ -105,11 +113,11 @@ fn solve_chunk(
     let results: Vec<(String, Option<String>, bool)> = lines
         .par_iter()
         .map(|(n, l)| {
-            let r = solve_line(robot, solver, seed, *n, l);
+            let r = solve_line(robots, solver, seed, *n, l);
             bar.inc(1);
             let (v, err, ok) = match r {
-                Ok(r) => {
-                    let mut v = crate::cmd_solve::report_json(robot, &r);
+                Ok((r, robot)) => {
+                    let mut v = crate::cmd_solve::report_json(&robot, &r);
                     if let Value::Object(m) = &mut v {
                         m.insert("line".into(), json!(n));
                     }
@@ -146,7 +154,7 @@ fn solve_chunk(
 /// order (`-` reads standard input). Exit code 0 when all are solved, 3 when some are not, 1
 /// when some lines are invalid; a file without a target is an error.
 pub fn solve_file(
-    robot: &swarmik::Robot,
+    robots: &TargetRobots,
     solver: &Solver,
     path: &Path,
     seed: u64,
@@ -163,7 +171,7 @@ pub fn solve_file(
         let reader = s.spawn(move || read_chunks(path, lines_tx));
         let writer = s.spawn(move || write_chunks(path, done_rx));
         for lines in lines_rx {
-            let d = solve_chunk(robot, solver, seed, &lines, &bar);
+            let d = solve_chunk(robots, solver, seed, &lines, &bar);
             all_ok &= d.all_ok;
             errors += d.errors.len();
             if done_tx.send(d).is_err() {

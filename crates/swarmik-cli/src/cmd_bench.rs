@@ -13,7 +13,8 @@ use swarmik::ik::solve::{Solver, SolverConfig};
 /// Arguments of `swarmik bench ik`.
 #[derive(Args)]
 pub struct BenchArgs {
-    /// What to benchmark: `ik`.
+    /// What to benchmark: `ik` (success and time on random targets) or `budget` (how well each
+    /// algorithm keeps its time budget; see docs/robustness.md).
     what: String,
     /// Robots (comma-separated built-in names, robot files, URDF or MJCF files with --base
     /// and --tip; default: the six paper robots).
@@ -63,12 +64,24 @@ pub struct BenchArgs {
     /// With --scene: write every returned joint vector (JSON lines) for bench/peers.
     #[arg(long)]
     pub(crate) write_answers: Option<PathBuf>,
+    /// `bench budget`: the algorithms (comma-separated).
+    #[arg(long, default_value = crate::cmd_bench_budget::DEFAULT_ALGORITHMS)]
+    pub(crate) algorithms: String,
+    /// `bench budget`: the budgets in milliseconds (comma-separated).
+    #[arg(long, default_value = crate::cmd_bench_budget::DEFAULT_BUDGETS_MS)]
+    pub(crate) budgets_ms: String,
+    /// `bench budget`: solves per algorithm and budget.
+    #[arg(long, default_value_t = 20)]
+    pub(crate) repeats: usize,
 }
 
 /// Runs the benchmark and prints a Markdown table.
 pub fn run(a: BenchArgs) -> Result<ExitCode> {
+    if a.what == "budget" {
+        return run_budget(&a);
+    }
     if a.what != "ik" {
-        bail!("unknown benchmark `{}` (known: ik)", a.what);
+        bail!("unknown benchmark `{}` (known: ik, budget)", a.what);
     }
     if !(a.cap_ms.is_finite() && a.cap_ms > 0.0) {
         bail!("--cap-ms must be positive and finite, got {}", a.cap_ms);
@@ -82,8 +95,23 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
     if let Some(t) = tols.iter().find(|t| **t <= 0.0) {
         bail!("--tolerances must be positive, got {t}");
     }
-    if a.write_targets.is_none() && a.urdf.is_none() && (a.base.is_some() || a.tip.is_some()) {
-        bail!("--base and --tip apply only with --urdf");
+    let is_xml = |n: &str| {
+        std::path::Path::new(n).is_file()
+            && std::fs::read_to_string(n)
+                .ok()
+                .and_then(|t| swarmik::model::file_kind(&t, n).ok())
+                .is_some_and(|k| k != swarmik::model::FileKind::Toml)
+    };
+    let any_xml = a
+        .robots
+        .as_deref()
+        .is_some_and(|r| r.split(',').map(str::trim).any(is_xml));
+    if a.write_targets.is_none()
+        && a.urdf.is_none()
+        && !any_xml
+        && (a.base.is_some() || a.tip.is_some())
+    {
+        bail!("--base and --tip apply only with --urdf or a URDF/MJCF file in --robots");
     }
     if a.collision.scene.is_some() {
         return crate::cmd_bench_scene::run(&a);
@@ -100,12 +128,7 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
         lock: a.lock.clone(),
     };
     for n in names.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let xml = std::path::Path::new(n).is_file()
-            && std::fs::read_to_string(n)
-                .ok()
-                .and_then(|t| swarmik::model::file_kind(&t, n).ok())
-                .is_some_and(|k| k != swarmik::model::FileKind::Toml);
-        let r = if xml {
+        let r = if is_xml(n) {
             load_robot_with(&args(n))?
         } else {
             let r = crate::args::load_robot(n)?;
@@ -194,4 +217,29 @@ pub fn run(a: BenchArgs) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `bench budget`: the robots of `--robots` (default `articulated6_big`), `--lock` applied.
+fn run_budget(a: &BenchArgs) -> Result<ExitCode> {
+    if a.collision.scene.is_some() || a.write_targets.is_some() || a.urdf.is_some() || a.batch {
+        bail!("bench budget takes --robots, --lock, --algorithms, --budgets-ms, --repeats and --seed only");
+    }
+    let budgets = parse_list(&a.budgets_ms, "--budgets-ms")?;
+    let names = a
+        .robots
+        .clone()
+        .unwrap_or_else(|| "articulated6_big".into());
+    let mut robots = Vec::new();
+    for n in names.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        robots.push(load_robot_with(&RobotArgs {
+            robot: n.to_string(),
+            base: a.base.clone(),
+            tip: a.tip.clone(),
+            lock: a.lock.clone(),
+        })?);
+    }
+    if robots.is_empty() {
+        bail!("--robots is empty");
+    }
+    crate::cmd_bench_budget::run(&robots, &a.algorithms, &budgets, a.repeats, a.seed)
 }

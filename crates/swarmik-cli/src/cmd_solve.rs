@@ -1,7 +1,7 @@
 //! `swarmik solve`.
 
-use crate::args::{listed_joints, load_robot_with, parse_joints, RobotArgs};
-use crate::targets::goal_from_json;
+use crate::args::{listed_joints, parse_joints, RobotArgs};
+use crate::targets::TargetRobots;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde_json::{json, Value};
@@ -223,12 +223,13 @@ pub fn input_name(path: &std::path::Path) -> String {
 
 /// Solves one target or a file of targets.
 pub fn run(a: SolveArgs) -> Result<ExitCode> {
-    let robot = load_robot_with(&a.robot)?;
-    let cfg = a.solver.config(&robot, a.degrees)?;
-    let model = a.collision.model(&a.robot, &robot)?;
+    let robots = TargetRobots::load(&a.robot)?;
+    let robot = robots.robot();
+    let cfg = a.solver.config(robot, a.degrees)?;
+    let model = a.collision.model(&a.robot, robot)?;
     let solver = Solver::new(cfg)?;
     if let Some(model) = &model {
-        return crate::cmd_solve_collision::run(&a, &robot, &solver, model);
+        return crate::cmd_solve_collision::run(&a, robot, &solver, model);
     }
     if let Some(path) = &a.targets {
         if let Some(n) = a.threads {
@@ -240,8 +241,9 @@ pub fn run(a: SolveArgs) -> Result<ExitCode> {
                 .build_global()
                 .context("cannot start the worker threads")?;
         }
-        return crate::batch::solve_file(&robot, &solver, path, a.solver.seed);
+        return crate::batch::solve_file(&robots, &solver, path, a.solver.seed);
     }
+    let mut robot = std::borrow::Cow::Borrowed(robot);
     let goal: Goal = if let Some(j) = &a.target_joints {
         let q = parse_joints(&robot, j, a.degrees, None).context("--target-joints")?;
         Goal::from_fk(&robot, &q)?
@@ -252,7 +254,11 @@ pub fn run(a: SolveArgs) -> Result<ExitCode> {
             .with_context(|| format!("cannot read {}", input_name(p)))?;
         let v: Value = serde_json::from_str(&text)
             .with_context(|| format!("{} is not valid JSON", input_name(p)))?;
-        goal_from_json(&robot, &v).with_context(|| format!("target in {}", input_name(p)))?
+        let (r, goal) = robots
+            .goal(&v)
+            .with_context(|| format!("target in {}", input_name(p)))?;
+        robot = r;
+        goal
     } else {
         match robot.ideal_joints() {
             Some(q) => Goal::from_fk(&robot, q)?,
@@ -261,7 +267,9 @@ pub fn run(a: SolveArgs) -> Result<ExitCode> {
             }
         }
     };
-    let r = solver.solve_seeded(&robot, &goal, a.solver.seed)?;
+    let r = robots
+        .solver_for(&solver, &robot)
+        .solve_seeded(&robot, &goal, a.solver.seed)?;
     if a.json {
         crate::outln!("{}", serde_json::to_string(&report_json(&robot, &r))?)?;
     } else {

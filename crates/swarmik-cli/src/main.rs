@@ -4,6 +4,7 @@
 mod args;
 mod batch;
 mod cmd_bench;
+mod cmd_bench_budget;
 mod cmd_bench_scene;
 mod cmd_experiment;
 mod cmd_fk;
@@ -38,7 +39,8 @@ enum Command {
     /// Solve a trajectory of poses with warm starts and branch continuity.
     #[command(after_help = output::EXIT_CODES_HELP)]
     Track(cmd_track::TrackArgs),
-    /// Benchmarks: `bench ik` runs the TRAC-IK protocol.
+    /// Benchmarks: `bench ik` runs the TRAC-IK protocol; `bench budget` measures how well
+    /// each algorithm keeps a time budget.
     Bench(cmd_bench::BenchArgs),
     /// Reproduce the paper's experiments (Tables 7–18) with records, tables and plots.
     Experiment(cmd_experiment::ExperimentArgs),

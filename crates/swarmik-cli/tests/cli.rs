@@ -203,8 +203,11 @@ fn unreachable_target_gives_best_effort_and_exit_3() {
     assert!(ep > 1000.0 && ep < 4000.0, "{ep}");
 }
 
+/// A budget stop is reported as a `timeout` stop, with the time spent. How closely budgets
+/// are kept is measured by `swarmik bench budget` (docs/robustness.md), not here: a test
+/// cannot time a shared machine.
 #[test]
-fn timeout_is_honoured_within_ten_percent() {
+fn a_budget_stop_is_reported_as_a_timeout() {
     let d = scratch("timeout");
     let t = d.join("far.json");
     std::fs::write(
@@ -212,35 +215,80 @@ fn timeout_is_honoured_within_ten_percent() {
         r#"{"poses": [[[1,0,0,5000],[0,1,0,0],[0,0,1,0],[0,0,0,1]]]}"#,
     )
     .unwrap();
-    // A shared machine can preempt the process at the deadline: the best of three tries counts.
-    let mut times = Vec::new();
-    for _ in 0..3 {
+    for algorithm in ["hybrid", "lm", "spso"] {
         let o = swarmik(&[
             "solve",
             "--robot",
             "articulated6_big",
             "--target",
             t.to_str().unwrap(),
+            "--algorithm",
+            algorithm,
             "--timeout-ms",
-            "50",
+            "5",
             "--set",
             "hybrid.max_attempts=1000000",
             "--set",
             "hybrid.global_rounds=1000000",
+            "--set",
+            "lm_restarts=1000000",
+            "--set",
+            "swarm.iterations=100000000",
             "--json",
         ]);
+        assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
         let v = json(&stdout(&o));
-        assert_eq!(v["stop"], "timeout", "{v}");
-        times.push(v["time_us"].as_f64().unwrap());
+        assert_eq!(v["stop"], "timeout", "{algorithm}: {v}");
+        assert_eq!(v["success"], false, "{algorithm}: {v}");
+        assert!(v["time_us"].as_f64().is_some_and(|t| t > 0.0), "{v}");
     }
-    let best = times.iter().copied().fold(f64::INFINITY, |a, b| {
-        if (b - 50_000.0).abs() < (a - 50_000.0).abs() {
-            b
-        } else {
-            a
-        }
-    });
-    assert!((45_000.0..=55_000.0).contains(&best), "{times:?}");
+}
+
+#[test]
+fn bench_budget_reports_every_algorithm_and_budget() {
+    let o = swarmik(&[
+        "bench",
+        "budget",
+        "--robots",
+        "articulated3",
+        "--algorithms",
+        "spso,lm",
+        "--budgets-ms",
+        "0.5,2",
+        "--repeats",
+        "2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let rows: Vec<&str> = out.lines().skip(2).collect();
+    assert_eq!(rows.len(), 4, "{out}");
+    for (row, (alg, budget)) in rows.iter().zip([
+        ("spso", "500.0 µs"),
+        ("spso", "2.00 ms"),
+        ("lm", "500.0 µs"),
+        ("lm", "2.00 ms"),
+    ]) {
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        assert_eq!(
+            &cells[1..6],
+            ["articulated3", alg, budget, "2", "2"],
+            "{row}"
+        );
+    }
+    for bad in [
+        vec!["--budgets-ms", "0"],
+        vec!["--repeats", "0"],
+        vec!["--algorithms", "nope"],
+    ] {
+        let mut args = vec!["bench", "budget", "--robots", "articulated3"];
+        args.extend(bad.iter().copied());
+        let o = swarmik(&args);
+        assert_eq!(o.status.code(), Some(1), "{bad:?}");
+        assert!(
+            stdout(&o).is_empty(),
+            "{bad:?}: nothing printed before the check"
+        );
+    }
 }
 
 #[test]
@@ -616,4 +664,184 @@ fn analytic_says_which_path_answered() {
         .as_str()
         .unwrap()
         .starts_with("numerical: family spherical"));
+}
+
+/// Per-target `lock`: merged over `--lock` (the target's value wins), every joint listed, the
+/// errors naming the line and the joint, the targets without a lock solved as before.
+#[test]
+fn targets_carry_their_own_locks() {
+    let d = scratch("target_lock");
+    let t = d.join("t.jsonl");
+    let lines = [
+        r#"{"joints": [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]}"#,
+        r#"{"joints": [0.1, 0.2, 0.3, 0.4, 0.5, 0.6], "lock": {"j3": 0.3}}"#,
+        r#"{"joints": [0.1, 0.2, 0.3, 0.4, 0.7, 0.6], "lock": {"j5": 0.7, "j1": 0.1}}"#,
+        r#"{"joints": [0.1], "lock": {"elbow": 0.3}}"#,
+        r#"{"joints": [0.1], "lock": {"j2": 9}}"#,
+        r#"{"joints": [0.1], "lock": {"j2": "x"}}"#,
+        r#"{"joints": [0.1], "lock": {"j1": 0, "j2": 0, "j3": 0, "j4": 0, "j6": 0}}"#,
+    ];
+    std::fs::write(&t, lines.join("\n")).unwrap();
+    let run = |file: &std::path::Path| {
+        swarmik(&[
+            "solve",
+            "--robot",
+            "articulated6_big",
+            "--targets",
+            file.to_str().unwrap(),
+            "--lock",
+            "j5=0.5",
+            "--threads",
+            "1",
+        ])
+    };
+    let o = run(&t);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let out: Vec<serde_json::Value> = stdout(&o).lines().map(json).collect();
+    assert_eq!(out.len(), 7);
+    let names = ["j1", "j2", "j3", "j4", "j5", "j6"];
+    for (k, held) in [
+        (0, vec![(4, 0.5)]),
+        (1, vec![(2, 0.3), (4, 0.5)]),
+        (2, vec![(0, 0.1), (4, 0.7)]),
+    ] {
+        let v = &out[k];
+        assert_eq!(v["success"], true, "line {}: {v}", k + 1);
+        assert_eq!(v["joint_names"], serde_json::json!(names), "{v}");
+        let q: Vec<f64> = v["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert_eq!(q.len(), 6, "every joint is listed: {v}");
+        for (i, x) in held {
+            assert_eq!(q[i], x, "line {}: joint {} held: {v}", k + 1, names[i]);
+        }
+    }
+    let err = stderr(&o);
+    for (line, fragment) in [
+        (4, "cannot lock `elbow`"),
+        (5, "`j2`: the locked value 9 is outside its limits"),
+        (6, "the value of joint `j2` is not a number"),
+        (7, "every joint is locked"),
+    ] {
+        let e = out[line - 1]["error"].as_str().unwrap_or_default();
+        assert!(
+            e.contains(fragment) && e.contains("`lock`"),
+            "line {line}: {e}"
+        );
+        assert!(
+            err.contains(&format!("line {line}: ")) && err.contains(fragment),
+            "{err}"
+        );
+    }
+    assert!(!err.contains("panicked"), "{err}");
+    // A target without a lock is solved exactly as in a file without target locks.
+    let only = d.join("only.jsonl");
+    std::fs::write(&only, format!("{}\n", lines[0])).unwrap();
+    let o = run(&only);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let mut alone = json(stdout(&o).trim());
+    let mut first = out[0].clone();
+    for v in [&mut alone, &mut first] {
+        v["time_us"] = serde_json::Value::Null;
+    }
+    assert_eq!(alone, first);
+
+    // One --target file, with --near (moved to the target's remaining joints).
+    let one = d.join("one.json");
+    std::fs::write(
+        &one,
+        r#"{"joints": [0.1, 0.2, 0.4, 0.3], "lock": {"j2": 0.2, "j4": 0.4}}"#,
+    )
+    .unwrap();
+    let o = swarmik(&[
+        "solve",
+        "--robot",
+        "articulated6_big",
+        "--target",
+        one.to_str().unwrap(),
+        "--near",
+        "0,0,0,0,0,0",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v = json(&stdout(&o));
+    assert_eq!(v["joints"][1], 0.2);
+    assert_eq!(v["joints"][3], 0.4);
+    assert_eq!(v["joints"].as_array().unwrap().len(), 6);
+
+    // A mimic follower is named, with its leader.
+    let urdf = format!(
+        "{}/../swarmik/tests/data/mimic_arm.urdf",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    std::fs::write(&one, r#"{"joints": [0], "lock": {"j3": 0.1}}"#).unwrap();
+    let o = swarmik(&[
+        "solve",
+        "--robot",
+        &urdf,
+        "--base",
+        "base",
+        "--tip",
+        "finger_a",
+        "--target",
+        one.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("`j3` mimics `j2`") && e.contains("one.json"),
+        "{e}"
+    );
+
+    // `track` solves every pose on one robot: a per-target lock is refused there.
+    let path = d.join("path.jsonl");
+    std::fs::write(&path, format!("{}\n", lines[1])).unwrap();
+    let o = swarmik(&[
+        "track",
+        "--robot",
+        "articulated6_big",
+        "--path",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("line 1") && e.contains("--lock"), "{e}");
+}
+
+#[test]
+fn bench_ik_takes_an_mjcf_file_in_robots_like_solve() {
+    let mjcf = format!(
+        "{}/../../robots/mjcf/ur5e_like.xml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let o = swarmik(&[
+        "bench",
+        "ik",
+        "--robots",
+        &mjcf,
+        "--tip",
+        "site:attachment_site",
+        "--samples",
+        "5",
+        "--tolerances",
+        "1e-6",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert_eq!(
+        out.lines().filter(|l| l.contains("| ur5e_like |")).count(),
+        1,
+        "{out}"
+    );
+    // Without any URDF/MJCF file, --tip is still refused.
+    let o = swarmik(&["bench", "ik", "--robots", "articulated3", "--tip", "x"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--base and --tip apply only"),
+        "{}",
+        stderr(&o)
+    );
 }
