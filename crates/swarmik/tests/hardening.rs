@@ -128,11 +128,16 @@ fn budgets_too_large_for_the_clock_mean_no_budget() {
     }
 }
 
-/// Sub-millisecond budgets are kept: a 0.1 ms budget used to run a whole millisecond. The
-/// fastest of several tries is compared, so a preempted run cannot fail the test; a budget
-/// rounded up to 1 ms would fail every try.
+/// Sub-millisecond budgets are not rounded to whole milliseconds: a 0.1 ms budget is 100 µs
+/// of the clock, and every algorithm stops on it with a timeout. How closely each keeps it is
+/// measured by `swarmik bench budget` (docs/robustness.md), not by a timed test.
 #[test]
-fn a_tenth_of_a_millisecond_budget_is_not_a_millisecond() {
+fn a_tenth_of_a_millisecond_budget_is_a_timeout_stop() {
+    use std::time::Duration;
+    let ms = swarmik::pso::config::duration_from_ms;
+    assert_eq!(ms(0.1), Some(Duration::from_micros(100)));
+    assert_eq!(ms(4.5), Some(Duration::from_micros(4500)));
+    assert_eq!(ms(0.05), Some(Duration::from_micros(50)));
     let r = swarmik::model::builtin("dual_arm17").unwrap();
     let far = Goal::full_pose(
         r.fk(&r.middle())
@@ -144,19 +149,18 @@ fn a_tenth_of_a_millisecond_budget_is_not_a_millisecond() {
             })
             .collect(),
     );
-    for algorithm in ["spso", "mupso", "hybrid"] {
+    for algorithm in ["spso", "mupso", "hybrid", "lm"] {
         let mut cfg = config(algorithm);
         cfg.timeout_ms = Some(0.1);
+        cfg.lm_restarts = 1 << 30;
+        cfg.hybrid.max_attempts = 1 << 30;
+        cfg.swarm.iterations = 1 << 30;
         let s = Solver::new(cfg).unwrap();
-        let fastest = (0..5)
-            .map(|k| s.solve_seeded(&r, &far, k).unwrap())
-            .inspect(|rep| assert_eq!(rep.stop, StopReason::Timeout, "{algorithm}: {rep:?}"))
-            .map(|rep| rep.time_us)
-            .fold(f64::INFINITY, f64::min);
-        assert!(
-            fastest < 500.0,
-            "{algorithm}: {fastest} µs for a 100 µs budget"
-        );
+        for k in 0..3 {
+            let rep = s.solve_seeded(&r, &far, k).unwrap();
+            assert_eq!(rep.stop, StopReason::Timeout, "{algorithm}: {rep:?}");
+            assert!(!rep.success);
+        }
     }
 }
 
@@ -270,5 +274,186 @@ proptest! {
                 }
             }
         }
+    }
+}
+
+/// Any JSON value: numbers of every size (huge, tiny, negative zero), strings, booleans,
+/// null, and nested lists and objects.
+fn any_json() -> impl Strategy<Value = serde_json::Value> {
+    use serde_json::{json, Value};
+    let leaf = prop_oneof![
+        Just(Value::Null),
+        any::<bool>().prop_map(Value::Bool),
+        any::<i64>().prop_map(|v| json!(v)),
+        any::<u64>().prop_map(|v| json!(v)),
+        any::<f64>().prop_map(|v| json!(v)), // non-finite values become null
+        prop_oneof![
+            Just(0.0),
+            Just(-0.0),
+            Just(1.0),
+            Just(-1.0),
+            Just(0.5),
+            Just(1e308),
+            Just(-1e308),
+            Just(5e-324),
+            Just(1e15),
+            Just(3.0),
+        ]
+        .prop_map(|v| json!(v)),
+        "[a-z_]{0,8}".prop_map(Value::String),
+    ];
+    leaf.prop_recursive(4, 48, 6, |inner| {
+        prop_oneof![
+            proptest::collection::vec(inner.clone(), 0..6).prop_map(Value::Array),
+            proptest::collection::vec(("[a-z_]{1,8}", inner), 0..4)
+                .prop_map(|kv| Value::Object(kv.into_iter().collect())),
+        ]
+    })
+}
+
+/// A `poses`-like value: lists of rows of numbers, mostly of the right shape.
+fn pose_like() -> impl Strategy<Value = serde_json::Value> {
+    let number = prop_oneof![
+        -2.0..2.0f64,
+        Just(0.0),
+        Just(1.0),
+        Just(1e300),
+        Just(-1e300),
+        Just(5e-324),
+    ];
+    let row = proptest::collection::vec(number, 0..6);
+    let matrix = proptest::collection::vec(row, 0..6);
+    proptest::collection::vec(matrix, 0..4).prop_map(|ms| serde_json::json!(ms))
+}
+
+/// Reads `v` as a target and builds its goal for a 3-joint, a two-arm and a locked robot.
+fn target_never_panics(v: &serde_json::Value) {
+    let robots = [
+        swarmik::model::builtin("articulated3").unwrap(),
+        swarmik::model::builtin("dual_arm17").unwrap(),
+        swarmik::model::builtin("articulated6_big")
+            .unwrap()
+            .lock(&[("j3".to_string(), 0.2)])
+            .unwrap(),
+    ];
+    if let Ok(t) = swarmik::Target::from_json(v) {
+        for r in &robots {
+            let _ = t.to_goal(r);
+            // The value the target serialises to reads back as the same target.
+            let back = serde_json::Value::from(t.clone());
+            assert_eq!(
+                swarmik::Target::from_json(&back).ok().as_ref(),
+                Some(&t),
+                "{v}"
+            );
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn random_bytes_as_a_target_file_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+        let text = String::from_utf8_lossy(&bytes);
+        let _ = text.parse::<swarmik::Target>();
+        for line in text.lines() {
+            if let Ok(v) = serde_json::from_str::<serde_json::Value>(line) {
+                target_never_panics(&v);
+            }
+        }
+    }
+
+    #[test]
+    fn random_json_as_a_target_never_panics(v in any_json()) {
+        target_never_panics(&v);
+    }
+
+    #[test]
+    fn random_target_like_objects_never_panic(
+        fields in proptest::collection::vec(
+            (
+                prop_oneof![
+                    Just("poses"), Just("joints"), Just("position_only"), Just("axis_tolerance"),
+                    Just("id"), Just("lock"), Just("poze"),
+                ],
+                prop_oneof![
+                    3 => pose_like(),
+                    2 => proptest::collection::vec(-4.0..4.0f64, 0..8).prop_map(|q| serde_json::json!(q)),
+                    1 => proptest::collection::vec(
+                        (prop_oneof![Just("j1"), Just("j2"), Just("j3"), Just("nope"), Just("")], -4.0..4.0f64),
+                        0..4,
+                    ).prop_map(|kv| serde_json::Value::Object(
+                        kv.into_iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect(),
+                    )),
+                    2 => any_json(),
+                ],
+            ),
+            0..5,
+        )
+    ) {
+        let v = serde_json::Value::Object(
+            fields.into_iter().map(|(k, v)| (k.to_string(), v)).collect(),
+        );
+        target_never_panics(&v);
+    }
+
+    #[test]
+    fn random_urdf_like_text_never_panics(
+        elements in proptest::collection::vec(
+            prop_oneof![
+                Just("<link name=\"l0\"/>".to_string()),
+                Just("<link name=\"l1\"/>".to_string()),
+                Just("<link name=\"l2\"/>".to_string()),
+                "<joint name=\"j[0-3]\" type=\"(revolute|prismatic|continuous|fixed|floating|planar|x)\">".prop_map(|s| s),
+                Just("</joint>".to_string()),
+                "<parent link=\"l[0-3]\"/>".prop_map(|s| s),
+                "<child link=\"l[0-3]\"/>".prop_map(|s| s),
+                "<origin xyz=\"-?[0-9e.]{1,5} -?[0-9e.]{1,5} -?[0-9e.]{1,5}\" rpy=\"-?[0-9e.]{1,5} 0 -?[0-9e.]{1,5}\"/>".prop_map(|s| s),
+                "<axis xyz=\"-?[0-9e.]{1,4} -?[0-9e.]{1,4} -?[0-9e.]{1,4}\"/>".prop_map(|s| s),
+                "<limit lower=\"-?[0-9e.]{1,5}\" upper=\"-?[0-9e.]{1,5}\" effort=\"1\" velocity=\"1\"/>".prop_map(|s| s),
+                "<mimic joint=\"j[0-3]\" multiplier=\"-?[0-9e.]{1,4}\" offset=\"-?[0-9e.]{1,4}\"/>".prop_map(|s| s),
+            ],
+            0..16,
+        )
+    ) {
+        let text = format!("<robot name=\"r\">{}</robot>", elements.join(""));
+        for tip in ["l1", "l2", "l3"] {
+            if let Ok(r) = swarmik::model::urdf::from_str(&text, "l0", &[tip]) {
+                let _ = r.fk(&r.middle());
+            }
+        }
+    }
+
+    #[test]
+    fn random_mjcf_like_text_never_panics(
+        elements in proptest::collection::vec(
+            prop_oneof![
+                "<body name=\"b[0-3]\"( pos=\"-?[0-9e.]{1,4} 0 -?[0-9e.]{1,4}\")?( euler=\"0 -?[0-9e.]{1,4} 0\")?( quat=\"-?[0-9.]{1,3} 0 -?[0-9.]{1,3} 0\")?>".prop_map(|s| s),
+                Just("</body>".to_string()),
+                "<joint name=\"j[0-3]\"( type=\"(hinge|slide|ball|free)\")?( axis=\"-?[0-9.]{1,3} 0 -?[0-9.]{1,3}\")?( range=\"-?[0-9e.]{1,4} -?[0-9e.]{1,4}\")?( class=\"c\")?/>".prop_map(|s| s),
+                "<site name=\"s[0-2]\"( pos=\"0 0 -?[0-9.]{1,3}\")?/>".prop_map(|s| s),
+                "<default( class=\"c\")?><joint( axis=\"0 1 0\")?( range=\"-1 1\")?/></default>".prop_map(|s| s),
+                "<compiler angle=\"(degree|radian|x)\"( eulerseq=\"(xyz|ZYX|abc)\")?/>".prop_map(|s| s),
+                Just("<worldbody>".to_string()),
+                Just("</worldbody>".to_string()),
+            ],
+            0..16,
+        )
+    ) {
+        let text = format!("<mujoco model=\"m\">{}</mujoco>", elements.join(""));
+        for tip in ["b1", "b2", "site:s0", "site:s1"] {
+            if let Ok(r) = swarmik::model::mjcf::from_str(&text, None, &[tip]) {
+                let _ = r.fk(&r.middle());
+            }
+        }
+    }
+
+    #[test]
+    fn random_bytes_as_mjcf_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+        let text = String::from_utf8_lossy(&bytes);
+        let _ = swarmik::model::mjcf::from_str(&text, None, &["b1"]);
+        let wrapped = format!("<mujoco><worldbody><body name=\"b1\">{text}</body></worldbody></mujoco>");
+        let _ = swarmik::model::mjcf::from_str(&wrapped, None, &["b1"]);
     }
 }

@@ -288,8 +288,8 @@ fn time_limit_is_honoured() -> R {
     assert_eq!(rep.stop, LmStop::TimeLimit);
     assert!(!rep.converged);
     assert!(rep.attempts >= 1);
-    // Generous slack: the machine may be loaded; without the limit this would never stop.
-    assert!(rep.elapsed < Duration::from_secs(2), "{:?}", rep.elapsed);
+    // Without the limit this would never stop: that it returns is the check (how closely
+    // budgets are kept is measured by `swarmik bench budget`, not timed here).
     Ok(())
 }
 
