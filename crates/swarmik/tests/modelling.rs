@@ -390,7 +390,7 @@ fn a_targets_own_lock_merges_over_the_given_locks() {
     let given = [("j1".to_string(), 0.1), ("j2".to_string(), -0.4)];
     // The target holds j2 at 0.5 (over the given -0.4) and j4 at 0.3; j1 stays at 0.1.
     let t: swarmik::Target =
-        r#"{"joints": [0.1, 0.5, 0.3, -0.7, 0.01], "lock": {"j2": 0.5, "j4": 0.3}}"#
+        r#"{"joints": [0.1, 0.5, -0.3, 0.3, -0.05, -0.7, 0.01], "lock": {"j2": 0.5, "j4": 0.3}}"#
             .parse()
             .expect("target");
     let locked = t.locked_robot(&r, &given).expect("lock");
@@ -400,8 +400,17 @@ fn a_targets_own_lock_merges_over_the_given_locks() {
     assert_eq!(roles[0], JointRole::Locked(0.1));
     assert_eq!(roles[1], JointRole::Locked(0.5));
     assert_eq!(roles[3], JointRole::Locked(0.3));
-    // `joints` lists every joint but the followers: the target is the full robot's FK there.
-    let goal = t.to_goal(&locked).expect("goal");
+    // `joints` lists every joint but the free followers (j3 and j5 follow the held j2 and
+    // j1, so they are held and listed): the target is the full robot's FK there.
+    let map = locked.joint_map();
+    let listed_names: Vec<&str> = map
+        .listed()
+        .into_iter()
+        .map(|i| map.joints()[i].joint.name.as_str())
+        .collect();
+    let goal = t
+        .to_goal(&locked)
+        .unwrap_or_else(|e| panic!("{e} (listed: {listed_names:?})"));
     let full = r.fk(&[0.1, 0.5, 0.3, -0.7, 0.01]).expect("fk");
     for (a, b) in goal.targets.iter().zip(&full) {
         for i in 0..3 {
@@ -418,8 +427,8 @@ fn a_targets_own_lock_merges_over_the_given_locks() {
         .expect("solves");
     assert!(rep.success, "{rep:?}");
     let listed = locked.joint_map().listed_values(&rep.joints);
-    assert_eq!(listed.len(), 5);
-    assert_eq!((listed[0], listed[1], listed[2]), (0.1, 0.5, 0.3));
+    assert_eq!(listed.len(), 7);
+    assert_eq!((listed[0], listed[1], listed[3]), (0.1, 0.5, 0.3));
     // Errors name the joint.
     for (lock, words) in [
         (
