@@ -329,12 +329,11 @@ fn pose_like() -> impl Strategy<Value = serde_json::Value> {
 /// Reads `v` as a target and builds its goal for a 3-joint, a two-arm and a locked robot.
 fn target_never_panics(v: &serde_json::Value) {
     let robots = [
-        swarmik::model::builtin("articulated3").unwrap(),
-        swarmik::model::builtin("dual_arm17").unwrap(),
+        swarmik::model::builtin("articulated3").expect("a built-in robot"),
+        swarmik::model::builtin("dual_arm17").expect("a built-in robot"),
         swarmik::model::builtin("articulated6_big")
-            .unwrap()
-            .lock(&[("j3".to_string(), 0.2)])
-            .unwrap(),
+            .and_then(|r| r.lock(&[("j3".to_string(), 0.2)]))
+            .expect("a locked built-in robot"),
     ];
     if let Ok(t) = swarmik::Target::from_json(v) {
         for r in &robots {
