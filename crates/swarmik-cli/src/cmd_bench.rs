@@ -60,6 +60,10 @@ pub struct BenchArgs {
     /// With --scene: also solve the cases on every core at once and report solves per second.
     #[arg(long)]
     pub(crate) batch: bool,
+    /// With --scene: also solve the cases a second time on one thread, timed by that thread's
+    /// CPU time (not inflated by the load of other processes), and print the mean.
+    #[arg(long)]
+    pub(crate) cpu_time: bool,
     /// With --scene: write every returned joint vector (JSON lines) for bench/peers.
     #[arg(long)]
     pub(crate) write_answers: Option<PathBuf>,

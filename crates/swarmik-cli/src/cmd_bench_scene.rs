@@ -79,6 +79,24 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode> {
             solve(i - 1, t)
         })?;
         crate::outln!("{}", rep.table_row(model.clearance()))?;
+        if a.cpu_time {
+            // A second pass timed by this thread's CPU time, which other processes on the
+            // machine do not inflate (wall times under load do). The kernel updates it at
+            // scheduler ticks, so only the mean over the pass is meaningful.
+            let t0 = thread_cpu_ns();
+            let ok: usize = cases
+                .iter()
+                .enumerate()
+                .map(|(k, c)| solve(k, &c.targets).1 as usize)
+                .sum();
+            let (Some(t0), Some(t1)) = (t0, thread_cpu_ns()) else {
+                bail!("--cpu-time: this system does not report a thread's CPU time");
+            };
+            crate::outln!(
+                "cpu time on one thread (second pass): mean {:.1} µs per solve ({ok} claimed successes)",
+                t1.saturating_sub(t0) as f64 * 1e-3 / cases.len().max(1) as f64
+            )?;
+        }
         if let Some(path) = &a.write_answers {
             let mut f = std::fs::File::create(path)
                 .with_context(|| format!("cannot write {}", path.display()))?;
@@ -109,4 +127,10 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// This thread's CPU time in nanoseconds (Linux: `/proc/thread-self/schedstat`), or `None`.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
 }

@@ -287,7 +287,7 @@ pub fn format_time_us(us: f64) -> String {
 
 /// A joint vector with units: degrees for revolute joints, the robot's unit for prismatic ones.
 /// Every listed joint (locked ones at their values, mimic followers left out).
-fn joints_text(robot: &swarmik::Robot, q: &[f64]) -> String {
+pub(crate) fn joints_text(robot: &swarmik::Robot, q: &[f64]) -> String {
     let map = robot.joint_map();
     listed_joints(robot, q)
         .iter()

@@ -18,6 +18,16 @@ fn report_json(robot: &Robot, r: &CollisionSolveReport) -> Value {
     if let Value::Object(m) = &mut v {
         m.insert("robot".into(), json!(robot.name()));
         m.insert("unit".into(), json!(robot.unit().symbol()));
+        // Each solution carries its own clearance.
+        if let Some(Value::Array(cs)) = m.remove("solution_clearances") {
+            if let Some(Value::Array(sols)) = m.get_mut("solutions") {
+                for (s, c) in sols.iter_mut().zip(cs) {
+                    if let (Value::Object(s), Value::Object(c)) = (s, c) {
+                        s.extend(c);
+                    }
+                }
+            }
+        }
     }
     v
 }
@@ -30,9 +40,6 @@ pub fn run(
     model: &CollisionModel,
 ) -> Result<ExitCode> {
     let cfg = a.collision.solve_config();
-    if solver.config().solutions != 1 {
-        bail!("--solutions is not supported with collision checks yet (give one solution)");
-    }
     if let Some(path) = &a.targets {
         let file =
             std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -171,5 +178,20 @@ fn print_human(robot: &Robot, model: &CollisionModel, r: &CollisionSolveReport) 
         s.iterations,
         s.time_us
     )?;
+    if !s.solutions.is_empty() {
+        crate::outln!(
+            "{} distinct collision-free solutions (revolute joints in degrees, prismatic in {}; min clearance):",
+            s.solutions.len(),
+            robot.unit()
+        )?;
+        for (sol, c) in s.solutions.iter().zip(&r.solution_clearances) {
+            crate::outln!(
+                "  {}  ({})",
+                crate::cmd_solve::joints_text(robot, &sol.joints),
+                c.min_clearance
+                    .map_or_else(|| "no pair checked".to_string(), |d| format!("{d:.6}"))
+            )?;
+        }
+    }
     Ok(())
 }

@@ -39,6 +39,13 @@ pub struct TrackArgs {
     /// Seed of the restarts.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// With collision checks: time budget per pose in milliseconds.
+    #[arg(long, default_value_t = 50.0)]
+    timeout_ms: f64,
+    /// Collision options: with --scene (or a robot with collision geometry), every pose is a
+    /// collision-free solve started at the previous answer (see docs/collision.md).
+    #[command(flatten)]
+    collision: crate::collision_args::CollisionArgs,
 }
 
 /// Solves the path; one JSON line per pose, then a summary line.
@@ -70,6 +77,9 @@ pub fn run(a: TrackArgs) -> Result<ExitCode> {
             position_m: a.position_tolerance,
             orientation_rad: a.orientation_tolerance,
         })?;
+    if let Some(model) = a.collision.model(&a.robot, &robot)? {
+        return run_collision(&a, &robot, &goals, start.as_deref(), &model);
+    }
     let tc = TrackConfig {
         max_step: a.max_step,
         seed: a.seed,
@@ -96,6 +106,74 @@ pub fn run(a: TrackArgs) -> Result<ExitCode> {
     }
     Ok(crate::output::exit(
         if rep.all_converged && rep.discontinuities.is_empty() {
+            crate::output::EXIT_OK
+        } else {
+            crate::output::EXIT_NOT_SOLVED
+        },
+    ))
+}
+
+/// `track` with collision checks: one collision-free solve per pose, started at the previous
+/// answer.
+fn run_collision(
+    a: &TrackArgs,
+    robot: &swarmik::Robot,
+    goals: &[swarmik::goal::Goal],
+    start: Option<&[f64]>,
+    model: &swarmik::collision::CollisionModel,
+) -> Result<ExitCode> {
+    if !(a.timeout_ms.is_finite() && a.timeout_ms > 0.0) {
+        anyhow::bail!("--timeout-ms must be a number > 0, got {}", a.timeout_ms);
+    }
+    let mut sc = swarmik::ik::solve::SolverConfig::default();
+    sc.tolerances = swarmik::Tolerances {
+        position_m: a.position_tolerance,
+        orientation_rad: a.orientation_tolerance,
+    };
+    sc.timeout_ms = Some(a.timeout_ms);
+    let poses = swarmik::collision::track_collision_free(
+        robot,
+        goals,
+        model,
+        &sc,
+        &a.collision.solve_config(),
+        a.max_step,
+        start,
+        a.seed,
+    )?;
+    let mut discontinuities = Vec::new();
+    let (mut all_ok, mut max_step) = (true, 0.0f64);
+    for (i, p) in poses.iter().enumerate() {
+        let t = &p.pose;
+        all_ok &= t.converged;
+        if t.converged {
+            max_step = max_step.max(t.step);
+        }
+        if !t.continuous {
+            discontinuities.push(i);
+        }
+        crate::outln!(
+            "{}",
+            json!({"pose": i, "joints": crate::args::listed_joints(robot, &t.q), "success": t.converged, "position_error": t.position_error,
+                   "orientation_error": t.orientation_error, "step": t.step, "continuous": t.continuous,
+                   "collision_free": p.clearance.collision_free, "min_clearance": p.clearance.min_clearance,
+                   "closest_pair": p.clearance.closest_pair})
+        )?;
+    }
+    crate::outln!(
+        "{}",
+        json!({"poses": poses.len(), "all_converged": all_ok, "max_step": max_step,
+               "discontinuities": discontinuities, "unit": robot.unit().symbol(),
+               "clearance": model.clearance()})
+    )?;
+    for &i in &discontinuities {
+        crate::output::warn(format_args!(
+            "warning: pose {i}: not reached collision-free, or a step above {}",
+            a.max_step
+        ));
+    }
+    Ok(crate::output::exit(
+        if all_ok && discontinuities.is_empty() {
             crate::output::EXIT_OK
         } else {
             crate::output::EXIT_NOT_SOLVED

@@ -24,9 +24,10 @@ pub struct CollisionArgs {
     /// The allowed-collision file: read if it exists, else computed and written there.
     #[arg(long)]
     pub allowed_collisions: Option<PathBuf>,
-    /// Collision search: lm (LM restarts with verification and repair, default) or hybrid
-    /// (free-space restarts and a penalised memetic swarm).
-    #[arg(long, default_value = "lm", value_parser = ["lm", "hybrid"])]
+    /// Collision search: branches (closed-form branches nearest the start first, then LM
+    /// restarts; default), lm (LM restarts with verification and repair) or hybrid (free-space
+    /// restarts and a penalised memetic swarm).
+    #[arg(long, default_value = "branches", value_parser = ["branches", "lm", "hybrid"])]
     pub collision_algorithm: String,
 }
 
@@ -117,10 +118,10 @@ impl CollisionArgs {
     /// The collision solver's constants.
     pub fn solve_config(&self) -> swarmik::collision::CollisionSolveConfig {
         swarmik::collision::CollisionSolveConfig {
-            algorithm: if self.collision_algorithm == "lm" {
-                swarmik::collision::CollisionAlgorithm::Lm
-            } else {
-                swarmik::collision::CollisionAlgorithm::Hybrid
+            algorithm: match self.collision_algorithm.as_str() {
+                "lm" => swarmik::collision::CollisionAlgorithm::Lm,
+                "hybrid" => swarmik::collision::CollisionAlgorithm::Hybrid,
+                _ => swarmik::collision::CollisionAlgorithm::Branches,
             },
             ..Default::default()
         }

@@ -460,7 +460,11 @@ fn the_solver_finds_verified_collision_free_answers() {
         let s = scene(&robot, &g, file);
         let acm = AllowedCollisions::compute(&robot, &g, 300, 1).unwrap();
         let model = CollisionModel::new(&robot, g, s, Some(&acm), true, 0.01).unwrap();
-        for alg in [CollisionAlgorithm::Lm, CollisionAlgorithm::Hybrid] {
+        for alg in [
+            CollisionAlgorithm::Branches,
+            CollisionAlgorithm::Lm,
+            CollisionAlgorithm::Hybrid,
+        ] {
             let ok = solve_many(&robot, &model, alg, 20);
             assert!(ok >= 18, "{} {alg:?}: {ok}/20", robot.name());
         }
@@ -481,4 +485,212 @@ fn an_obstacle_pose_moves_its_shape() {
         .min_clearance
         .unwrap();
     assert!((d - 0.35).abs() < 1e-9, "{d}");
+}
+
+fn model_of(robot: &Robot, g: RobotGeometry, file: &str, clearance: f64) -> CollisionModel {
+    let s = scene(robot, &g, file);
+    let acm = AllowedCollisions::compute(robot, &g, 300, 1).unwrap();
+    CollisionModel::new(robot, g, s, Some(&acm), true, clearance).unwrap()
+}
+
+#[test]
+fn the_cheap_collision_test_agrees_with_the_exact_minimum() {
+    use rand::{Rng, SeedableRng};
+    for (robot, g, file) in [
+        {
+            let (r, g) = ur5();
+            (r, g, "ur5_table.toml")
+        },
+        {
+            let (r, g) = panda();
+            (r, g, "panda7_table.toml")
+        },
+    ] {
+        let model = model_of(&robot, g, file, 0.0);
+        let mut ws = model.workspace(&robot);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (lo, hi) = (robot.lower(), robot.upper());
+        let (mut hits, mut n) = (0, 0);
+        for _ in 0..400 {
+            let q: Vec<f64> = lo
+                .iter()
+                .zip(&hi)
+                .map(|(a, b)| rng.random_range(*a..=*b))
+                .collect();
+            model.pose(&robot, &q, &mut ws);
+            let exact = model.closest(&mut ws, f64::INFINITY).map(|c| c.distance);
+            for below in [0.0, 0.01, 0.05] {
+                let cheap = model.collides(&mut ws, below);
+                let truth = exact.is_some_and(|d| d < below || d <= 0.0);
+                assert_eq!(
+                    cheap,
+                    truth,
+                    "{} q={q:?} below={below} exact={exact:?}",
+                    robot.name()
+                );
+                hits += cheap as usize;
+                n += 1;
+            }
+        }
+        // Both outcomes occur, so the comparison tests something.
+        assert!(hits > 0 && hits < n, "{}: {hits}/{n}", robot.name());
+    }
+}
+
+#[test]
+fn every_solution_is_collision_free_and_the_closed_form_misses_none() {
+    let (robot, g) = ur5();
+    let model = model_of(&robot, g, "ur5_table.toml", 0.0);
+    let mut ws = model.workspace(&robot);
+    let cases = swarmik::collision::bench::make_collision_free_cases(&robot, &model, 8, 3).unwrap();
+    let ik = swarmik::analytic::AnalyticIk::new(&robot).unwrap();
+    for (i, c) in cases.iter().enumerate() {
+        let goal = Goal::full_pose(c.targets.clone());
+        let sc = SolverConfig {
+            solutions: 0,
+            timeout_ms: Some(500.0),
+            ..Default::default()
+        };
+        let cfg = CollisionSolveConfig::default();
+        let r = solve_collision_free(&robot, &goal, &model, &sc, &cfg, i as u64).unwrap();
+        assert!(r.solve.success);
+        assert_eq!(r.solve.solutions.len(), r.solution_clearances.len());
+        for (s, cr) in r.solve.solutions.iter().zip(&r.solution_clearances) {
+            let again = model.check(&robot, &s.joints, &mut ws).unwrap();
+            assert!(again.collision_free && again == *cr);
+            let reached = robot.fk(&s.joints).unwrap()[0];
+            assert!((reached.translation() - c.targets[0].translation()).norm() < 1e-6);
+        }
+        // Independently: every lift of every branch, filtered by the exact check.
+        let all = ik.solve(
+            &c.targets[0],
+            &swarmik::analytic::AnalyticOptions::default(),
+        );
+        let clear = all
+            .solutions
+            .iter()
+            .filter(|s| model.check(&robot, &s.q, &mut ws).unwrap().collision_free)
+            .count();
+        assert!(clear > 0, "case {i}: the target's own joints are clear");
+        assert_eq!(r.solve.solutions.len(), clear, "case {i}");
+    }
+    // A redundant arm: several distinct clear solutions.
+    let (robot, g) = panda();
+    let model = model_of(&robot, g, "panda7_table.toml", 0.01);
+    let mut ws = model.workspace(&robot);
+    let cases = swarmik::collision::bench::make_collision_free_cases(&robot, &model, 3, 4).unwrap();
+    for (i, c) in cases.iter().enumerate() {
+        let goal = Goal::full_pose(c.targets.clone());
+        let sc = SolverConfig {
+            solutions: 4,
+            timeout_ms: Some(500.0),
+            ..Default::default()
+        };
+        let r = solve_collision_free(
+            &robot,
+            &goal,
+            &model,
+            &sc,
+            &CollisionSolveConfig::default(),
+            i as u64,
+        )
+        .unwrap();
+        assert_eq!(r.solve.solutions.len(), 4, "case {i}");
+        for (k, s) in r.solve.solutions.iter().enumerate() {
+            let again = model.check(&robot, &s.joints, &mut ws).unwrap();
+            assert!(again.collision_free && again.min_clearance.unwrap() >= 0.01);
+            for t in &r.solve.solutions[..k] {
+                assert!(!swarmik::ik::solutions::same_solution(
+                    &robot, &t.joints, &s.joints, 1e-3
+                ));
+            }
+        }
+    }
+}
+
+#[test]
+fn tracking_keeps_every_pose_collision_free_and_continuous() {
+    for (robot, g, file) in [
+        {
+            let (r, g) = ur5();
+            (r, g, "ur5_table.toml")
+        },
+        {
+            let (r, g) = panda();
+            (r, g, "panda7_table.toml")
+        },
+    ] {
+        let model = model_of(&robot, g, file, 0.0);
+        let mut ws = model.workspace(&robot);
+        // A straight joint-space path between two clear configurations, clear all along.
+        let cases =
+            swarmik::collision::bench::make_collision_free_cases(&robot, &model, 40, 9).unwrap();
+        let mut path = None;
+        'search: for a in &cases {
+            for b in &cases {
+                let qs: Vec<Vec<f64>> = (0..=20)
+                    .map(|k| {
+                        let t = k as f64 / 20.0;
+                        a.q_true
+                            .iter()
+                            .zip(&b.q_true)
+                            .map(|(x, y)| x + t * (y - x) * 0.3)
+                            .collect()
+                    })
+                    .collect();
+                if qs
+                    .iter()
+                    .all(|q| model.check(&robot, q, &mut ws).unwrap().collision_free)
+                {
+                    path = Some(qs);
+                    break 'search;
+                }
+            }
+        }
+        let qs = path.expect("a clear path");
+        let goals: Vec<Goal> = qs
+            .iter()
+            .map(|q| Goal::from_fk(&robot, q).unwrap())
+            .collect();
+        let sc = SolverConfig {
+            timeout_ms: Some(200.0),
+            ..Default::default()
+        };
+        let poses = swarmik::collision::track_collision_free(
+            &robot,
+            &goals,
+            &model,
+            &sc,
+            &CollisionSolveConfig::default(),
+            0.2,
+            Some(&qs[0]),
+            1,
+        )
+        .unwrap();
+        assert_eq!(poses.len(), goals.len());
+        for (i, p) in poses.iter().enumerate() {
+            assert!(
+                p.pose.converged && p.pose.continuous,
+                "{} pose {i}: {p:?}",
+                robot.name()
+            );
+            let again = model.check(&robot, &p.pose.q, &mut ws).unwrap();
+            assert!(again.collision_free && again == p.clearance);
+        }
+    }
+    // A bad step bound is an error, not a panic.
+    let (robot, g) = ur5();
+    let model = model_of(&robot, g, "ur5_table.toml", 0.0);
+    let goal = Goal::from_fk(&robot, &robot.middle()).unwrap();
+    let e = swarmik::collision::track_collision_free(
+        &robot,
+        &[goal],
+        &model,
+        &SolverConfig::default(),
+        &CollisionSolveConfig::default(),
+        f64::NAN,
+        None,
+        1,
+    );
+    assert!(e.is_err());
 }

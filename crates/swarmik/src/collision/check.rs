@@ -46,6 +46,10 @@ pub struct CollisionModel {
     self_collision: bool,
     /// The joints that move each segment (its ancestors' and its own).
     segment_joints: Vec<Vec<(usize, usize)>>,
+    /// Axis-aligned bounding box of every obstacle, base frame (`[min, max]`).
+    obstacle_boxes: Vec<[Point3<f64>; 2]>,
+    /// The robot's closed-form branch generator, if it has one.
+    closed_form: Option<super::solve::ClosedForm>,
 }
 
 /// The clearance of one joint vector.
@@ -84,6 +88,8 @@ pub struct CollisionWorkspace {
     ees: Vec<Frame>,
     posed: Vec<Posed>,
     order: Vec<(f64, u32)>,
+    /// The pair [`CollisionModel::collides`] found last (checked first next time).
+    last_hit: Option<u32>,
 }
 
 /// A frame as an isometry (the FK frames are orthonormal to rounding).
@@ -180,6 +186,14 @@ impl CollisionModel {
             }
             segment_joints.push(js);
         }
+        let obstacle_boxes = scene
+            .obstacles
+            .iter()
+            .map(|o| {
+                let b = o.shape.compute_aabb(&o.pose);
+                [b.mins, b.maxs]
+            })
+            .collect();
         Ok(CollisionModel {
             geometry,
             scene,
@@ -188,7 +202,14 @@ impl CollisionModel {
             clearance,
             self_collision,
             segment_joints,
+            obstacle_boxes,
+            closed_form: super::solve::ClosedForm::of(robot),
         })
+    }
+
+    /// The closed-form branch generator of the robot the model was built for.
+    pub(crate) fn closed_form(&self) -> Option<&super::solve::ClosedForm> {
+        self.closed_form.as_ref()
     }
 
     /// The robot's bodies.
@@ -229,6 +250,7 @@ impl CollisionModel {
             ees: vec![Frame::IDENTITY; robot.end_effectors().len()],
             posed: vec![posed; self.parts.len()],
             order: Vec::with_capacity(self.pairs.len()),
+            last_hit: None,
         }
     }
 
@@ -277,21 +299,103 @@ impl CollisionModel {
         }
     }
 
+    /// A lower bound of the signed distance of pair `k` for the posed parts `posed`: the two
+    /// bounding spheres' gap, and for an obstacle also the gap between the part's bounding
+    /// sphere and the obstacle's bounding box (a large flat table's sphere says little).
+    fn lower_bound(&self, posed: &[Posed], k: usize) -> f64 {
+        let p = self.pairs[k];
+        let a = &posed[p.a];
+        match p.b {
+            Other::Part(b) => {
+                let b = &posed[b];
+                (a.centre - b.centre).norm() - a.radius - b.radius
+            }
+            Other::Obstacle(o) => {
+                let ob = &self.scene.obstacles[o];
+                let sphere = (a.centre - ob.bound_centre).norm() - a.radius - ob.bound_radius;
+                // The signed distance from the sphere's centre to the box (minus the depth to
+                // the nearest face inside): penetration depth only grows with the shapes, so
+                // it minus the radius bounds the signed distance from below.
+                let [lo, hi] = &self.obstacle_boxes[o];
+                let (mut d2, mut inside) = (0.0, f64::INFINITY);
+                for i in 0..3 {
+                    let c = a.centre[i];
+                    let e = (lo[i] - c).max(c - hi[i]);
+                    if e > 0.0 {
+                        d2 += e * e;
+                    }
+                    inside = inside.min(-e);
+                }
+                let sd = if d2 > 0.0 { d2.sqrt() } else { -inside };
+                sphere.max(sd - a.radius)
+            }
+        }
+    }
+
+    /// The two posed shapes of pair `k`.
+    fn pair_shapes<'a>(
+        &'a self,
+        posed: &'a [Posed],
+        k: usize,
+    ) -> (
+        &'a Isometry3<f64>,
+        &'a dyn Shape,
+        &'a Isometry3<f64>,
+        &'a dyn Shape,
+    ) {
+        let p = self.pairs[k];
+        let a = &posed[p.a];
+        let sa = self.shape_of(a, p.a);
+        match p.b {
+            Other::Part(b) => {
+                let pb = &posed[b];
+                (&a.iso, sa, &pb.iso, self.shape_of(pb, b))
+            }
+            Other::Obstacle(o) => {
+                let o = &self.scene.obstacles[o];
+                (&a.iso, sa, &o.pose, o.shape.as_ref())
+            }
+        }
+    }
+
+    /// Whether some checked pair is closer than `below` (`≥ 0`) for the pose set by
+    /// [`CollisionModel::pose`]: pairs whose lower bound is below `below` are measured by
+    /// parry3d's distance query (GJK, no penetration depth) until one is closer, the pair hit
+    /// last time first. A pair at distance 0 (touching or intersecting) counts as closer, so
+    /// `false` implies [`CollisionModel::closest`]`(ws, below)` is `None` up to rounding; the
+    /// solver tests candidates with it and verifies its answer exactly.
+    pub fn collides(&self, ws: &mut CollisionWorkspace, below: f64) -> bool {
+        let hit = |k: usize, posed: &[Posed]| -> bool {
+            if self.lower_bound(posed, k) >= below.max(f64::MIN_POSITIVE) {
+                return false;
+            }
+            let (ia, sa, ib, sb) = self.pair_shapes(posed, k);
+            match parry3d_f64::query::distance(ia, sa, ib, sb) {
+                Ok(d) => d < below || d <= 0.0,
+                Err(_) => true,
+            }
+        };
+        if let Some(k) = ws.last_hit {
+            if (k as usize) < self.pairs.len() && hit(k as usize, &ws.posed) {
+                return true;
+            }
+        }
+        for k in 0..self.pairs.len() {
+            if Some(k as u32) != ws.last_hit && hit(k, &ws.posed) {
+                ws.last_hit = Some(k as u32);
+                return true;
+            }
+        }
+        false
+    }
+
     /// The closest checked pair whose signed distance is below `below`, for the pose set by
     /// [`CollisionModel::pose`]; `None` if every pair is at least `below` apart (or there are no
     /// pairs). `below = f64::INFINITY` gives the exact minimum over all pairs.
     pub fn closest(&self, ws: &mut CollisionWorkspace, below: f64) -> Option<Closest> {
         ws.order.clear();
-        for (k, p) in self.pairs.iter().enumerate() {
-            let a = &ws.posed[p.a];
-            let (cb, rb) = match p.b {
-                Other::Part(b) => (ws.posed[b].centre, ws.posed[b].radius),
-                Other::Obstacle(o) => {
-                    let o = &self.scene.obstacles[o];
-                    (o.bound_centre, o.bound_radius)
-                }
-            };
-            let lb = (a.centre - cb).norm() - a.radius - rb;
+        for k in 0..self.pairs.len() {
+            let lb = self.lower_bound(&ws.posed, k);
             if lb < below {
                 ws.order.push((lb, k as u32));
             }
@@ -357,6 +461,19 @@ impl CollisionModel {
             }
         }
         best
+    }
+
+    /// Calls `f` with the body name, pose and shape of every robot part placed by
+    /// [`CollisionModel::pose`] (e.g. to draw the robot), in body order.
+    pub fn for_each_part(
+        &self,
+        ws: &CollisionWorkspace,
+        mut f: impl FnMut(&str, &Isometry3<f64>, &dyn Shape),
+    ) {
+        for (fp, &(bi, _)) in self.parts.iter().enumerate() {
+            let p = &ws.posed[fp];
+            f(&self.geometry.bodies[bi].name, &p.iso, self.shape_of(p, fp));
+        }
     }
 
     /// The names of a pair: the robot link, then the obstacle or the other link.

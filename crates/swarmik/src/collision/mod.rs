@@ -42,5 +42,6 @@ pub use check::{ClearanceReport, Closest, CollisionModel, CollisionWorkspace};
 pub use geometry::ShapeSpec;
 pub use scene::{Obstacle, ObstacleSpec, Scene, SceneFile};
 pub use solve::{
-    solve_collision_free, CollisionAlgorithm, CollisionSolveConfig, CollisionSolveReport,
+    solve_collision_free, track_collision_free, CollisionAlgorithm, CollisionSolveConfig,
+    CollisionSolveReport, CollisionTrackPose,
 };

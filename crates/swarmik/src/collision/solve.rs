@@ -40,10 +40,56 @@ use std::time::{Duration, Instant};
 pub enum CollisionAlgorithm {
     /// LM from the start, then free-space LM restarts and rounds of a penalised memetic swarm.
     Hybrid,
-    /// LM from the start, then LM from seeded random starts only (the default: it measured
-    /// better on the shipped scenes, see `docs/collision.md`).
-    #[default]
+    /// LM from the start, then LM from seeded random starts only.
     Lm,
+    /// The closed-form branches first (a 6R arm with a closed-form family: every branch; a 7R
+    /// arm: every branch at samples of one joint), nearest the start first, each checked; then
+    /// what `lm` does. On a robot without closed-form branches (or a goal they do not fit) it
+    /// is `lm`. The default: it measured best on the shipped scenes (`docs/collision.md`).
+    #[default]
+    Branches,
+}
+
+/// The closed-form branch generator of a robot, when it has one.
+#[derive(Debug, Clone)]
+pub(crate) enum ClosedForm {
+    /// A 6R arm in closed form.
+    Six(crate::analytic::AnalyticIk),
+    /// A 7R arm with one joint sampled.
+    Seven(crate::analytic::AnalyticIk7),
+}
+
+impl ClosedForm {
+    /// The generator of `robot` (one end effector, 6 or 7 revolute joints, a closed-form
+    /// family), or `None`.
+    pub(crate) fn of(robot: &Robot) -> Option<ClosedForm> {
+        if robot.end_effectors().len() != 1 {
+            return None;
+        }
+        match robot.dof() {
+            6 => crate::analytic::AnalyticIk::new(robot)
+                .ok()
+                .map(ClosedForm::Six),
+            7 => crate::analytic::AnalyticIk7::new(robot, None)
+                .ok()
+                .map(ClosedForm::Seven),
+            _ => None,
+        }
+    }
+}
+
+/// The `k`-th point (`k ≥ 1`) of the base-2 van der Corput sequence in `(0, 1)`: 1/2, 1/4,
+/// 3/4, 1/8, ... — every prefix spreads evenly over the interval.
+fn van_der_corput(mut k: u64) -> f64 {
+    let (mut x, mut f) = (0.0, 0.5);
+    while k > 0 {
+        if k & 1 == 1 {
+            x += f;
+        }
+        k >>= 1;
+        f *= 0.5;
+    }
+    x
 }
 
 /// Constants of the collision-free solver.
@@ -72,6 +118,9 @@ pub struct CollisionSolveConfig {
     pub start_draws: usize,
     /// `hybrid`: a swarm round after every this many failed restarts.
     pub swarm_every: usize,
+    /// `branches` on a 7R arm: values of the sampled joint tried (the start's value first,
+    /// then a van der Corput sequence over its range) before the LM restarts.
+    pub branch_samples: usize,
 }
 
 impl Default for CollisionSolveConfig {
@@ -87,6 +136,7 @@ impl Default for CollisionSolveConfig {
             max_rounds: 2000,
             start_draws: 32,
             swarm_every: 16,
+            branch_samples: 64,
         }
     }
 }
@@ -101,6 +151,10 @@ pub struct CollisionSolveReport {
     /// The exact clearance of `solve.joints`.
     #[serde(flatten)]
     pub clearance: ClearanceReport,
+    /// With several solutions asked for: the exact clearance of each of `solve.solutions`, in
+    /// their order (every one is collision-free).
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    pub solution_clearances: Vec<ClearanceReport>,
 }
 
 struct Ctx<'a> {
@@ -134,12 +188,11 @@ impl Ctx<'_> {
         Ok(out.converged)
     }
 
-    /// Whether `q` keeps the required clearance (exact).
+    /// Whether `q` keeps the required clearance (parry3d distance queries; the answer is
+    /// verified exactly at the end).
     fn clear(&self, w: &mut Work, q: &[f64]) -> bool {
         self.model.pose(self.robot, q, &mut w.coll);
-        self.model
-            .closest(&mut w.coll, self.model.clearance())
-            .is_none()
+        !self.model.collides(&mut w.coll, self.model.clearance())
     }
 
     fn expired(&self) -> bool {
@@ -193,6 +246,91 @@ impl Ctx<'_> {
             }
         }
         Ok(self.clear(w, q))
+    }
+
+    /// Tries the closed-form branches of `cf` for the goal's one full-pose target, nearest
+    /// `start` first (joints with a range over 2π lifted nearest `start`); true with `q` set
+    /// to the first one LM confirms and the clearance check passes, and the number of the
+    /// sample of the 7R arm's sampled joint it came from (0 for a 6R arm).
+    fn branches(
+        &self,
+        w: &mut Work,
+        cf: &ClosedForm,
+        start: &[f64],
+        q: &mut [f64],
+    ) -> Result<Option<usize>> {
+        use crate::analytic::{AnalyticOptions, Lifts};
+        let [t] = self.goal.targets.as_slice() else {
+            return Ok(None);
+        };
+        if t.mode != crate::goal::GoalMode::FullPose || t.axis_tolerance.is_some() {
+            return Ok(None);
+        }
+        let opts = AnalyticOptions {
+            lifts: Lifts::Nearest,
+            ..AnalyticOptions::default()
+        };
+        let (lo, hi) = (self.robot.lower(), self.robot.upper());
+        let mut cands: Vec<(f64, Vec<f64>)> = Vec::new();
+        let mut try_set = |w: &mut Work,
+                           sols: Vec<crate::analytic::AnalyticSolution>,
+                           q: &mut [f64]|
+         -> Result<bool> {
+            cands.clear();
+            for s in sols {
+                let mut c = s.q;
+                // Lift nearest the start where the range allows.
+                for j in 0..c.len() {
+                    let tau = std::f64::consts::TAU;
+                    let k = ((start[j] - c[j]) / tau).round();
+                    let v = c[j] + k * tau;
+                    if v >= lo[j] && v <= hi[j] {
+                        c[j] = v;
+                    }
+                }
+                let d: f64 = c.iter().zip(start).map(|(a, b)| (a - b).powi(2)).sum();
+                cands.push((d, c));
+            }
+            cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for (_, c) in &cands {
+                if self.expired() {
+                    return Ok(false);
+                }
+                if !self.clear(w, c) {
+                    continue;
+                }
+                q.copy_from_slice(c);
+                if self.polish(w, q)? && self.clear(w, q) {
+                    return Ok(true);
+                }
+            }
+            Ok(false)
+        };
+        match cf {
+            ClosedForm::Six(ik) => {
+                let set = ik.solve(&t.pose, &opts);
+                Ok(try_set(w, set.solutions, q)?.then_some(0))
+            }
+            ClosedForm::Seven(ik) => {
+                let j = ik.lock();
+                let span = hi[j] - lo[j];
+                for k in 0..self.cfg.branch_samples as u64 {
+                    if self.expired() {
+                        return Ok(None);
+                    }
+                    let v = if k == 0 {
+                        start[j]
+                    } else {
+                        lo[j] + span * van_der_corput(k)
+                    };
+                    let set = ik.solve_at(&t.pose, v, &opts);
+                    if try_set(w, set.solutions, q)? {
+                        return Ok(Some(k as usize));
+                    }
+                }
+                Ok(None)
+            }
+        }
     }
 
     /// LM from `q`, then the clearance check and, if needed, the repair; true when `q` is an
@@ -338,7 +476,29 @@ pub fn solve_collision_free(
         solver.tolerances,
     )?;
     let mut q = solver.near.clone().unwrap_or_else(|| robot.middle());
-    let mut found = ctx.attempt(&mut work, &mut q)?;
+    let start_q = q.clone();
+    let mut found = false;
+    let mut method = String::new();
+    if cfg.algorithm == CollisionAlgorithm::Branches {
+        if let Some(cf) = model.closed_form() {
+            match ctx.branches(&mut work, cf, &start_q, &mut q)? {
+                Some(k) => {
+                    found = true;
+                    method = match cf {
+                        ClosedForm::Six(_) => "closed-form branch".into(),
+                        ClosedForm::Seven(_) => format!("closed-form branch at sample {k}"),
+                    };
+                }
+                None => q.copy_from_slice(&start_q),
+            }
+        }
+    }
+    if !found {
+        found = ctx.attempt(&mut work, &mut q)?;
+        if found {
+            method = "lm from the start".into();
+        }
+    }
     let (mut iterations, mut evaluations, mut rounds) = (0usize, 0u64, 0usize);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (lo, hi) = (robot.lower(), robot.upper());
@@ -377,6 +537,7 @@ pub fn solve_collision_free(
             let mut pw = obj.workspace();
             if obj.goal_reached(&mut pw, &q, out.best_fitness) {
                 found = true;
+                method = format!("swarm round {swarm_rounds}");
                 break;
             }
             continue;
@@ -396,7 +557,9 @@ pub fn solve_collision_free(
             }
         }
         found = ctx.attempt(&mut work, &mut q)?;
-        if !found {
+        if found {
+            method = format!("lm restart {rounds}");
+        } else {
             best_q.copy_from_slice(&q);
         }
     }
@@ -428,11 +591,197 @@ pub fn solve_collision_free(
         algorithm: match cfg.algorithm {
             CollisionAlgorithm::Hybrid => crate::ik::Algorithm::Hybrid,
             CollisionAlgorithm::Lm => crate::ik::Algorithm::Lm,
+            CollisionAlgorithm::Branches => crate::ik::Algorithm::Analytic,
         },
         seed,
         solutions: Vec::new(),
-        method: String::new(),
+        method: if success { method } else { String::new() },
         searched_globally: false,
     };
-    Ok(CollisionSolveReport { solve, clearance })
+    let mut rep = CollisionSolveReport {
+        solve,
+        clearance,
+        solution_clearances: Vec::new(),
+    };
+    if solver.solutions != 1 {
+        more_solutions(&ctx, &mut work, &pose_obj, solver, &start_q, seed, &mut rep)?;
+    }
+    Ok(rep)
+}
+
+/// Distinct collision-free solutions (`solver.solutions`, 0 = all that can be found), nearest
+/// the start first by [`crate::ik::solutions::normalised_distance`]: a 6R arm in closed form
+/// gets every branch (every lift into the limits when all are asked for, as without a
+/// scene), each kept if it passes the exact clearance check; otherwise LM (with the clearance check and repair) from
+/// the start and seeded random starts, kept when clear and distinct, until enough are found,
+/// 300 starts in a row add nothing, 2000 starts or the time budget (the main answer first
+/// among the candidates).
+fn more_solutions(
+    ctx: &Ctx<'_>,
+    w: &mut Work,
+    pose_obj: &PoseObjective<'_>,
+    solver: &SolverConfig,
+    start_q: &[f64],
+    seed: u64,
+    rep: &mut CollisionSolveReport,
+) -> Result<()> {
+    use crate::ik::solutions::{normalised_distance, same_solution, SolutionsConfig};
+    let robot = ctx.robot;
+    let scfg = SolutionsConfig::default();
+    let want = (solver.solutions > 0).then_some(solver.solutions);
+    let enough = |n: usize| want.is_some_and(|k| n >= k);
+    let mut found: Vec<Vec<f64>> = Vec::new();
+    let fits = matches!(ctx.goal.targets.as_slice(), [t]
+        if t.mode == crate::goal::GoalMode::FullPose && t.axis_tolerance.is_none());
+    match ctx.model.closed_form() {
+        Some(ClosedForm::Six(ik)) if fits => {
+            let lifts = if want.is_none() {
+                crate::analytic::Lifts::All
+            } else {
+                crate::analytic::Lifts::Nearest
+            };
+            let opts = crate::analytic::AnalyticOptions {
+                lifts,
+                ..Default::default()
+            };
+            // Every clear branch (with every lift, as without a scene); the main answer is
+            // one of them.
+            let set = ik.solve(&ctx.goal.targets[0].pose, &opts);
+            for s in set.solutions {
+                if ctx.clear(w, &s.q) {
+                    found.push(s.q);
+                }
+            }
+        }
+        _ => {
+            if rep.solve.success {
+                found.push(rep.solve.joints.clone());
+            }
+            let mut rng = ChaCha8Rng::seed_from_u64(crate::seed::derive(seed, u64::MAX));
+            let (lo, hi) = (robot.lower(), robot.upper());
+            let mut q = start_q.to_vec();
+            let (mut attempts, mut since_new) = (0usize, 0usize);
+            while !enough(found.len())
+                && since_new < scfg.patience
+                && attempts < scfg.max_attempts
+                && !ctx.expired()
+            {
+                if attempts > 0 {
+                    crate::lm::random_joints(&lo, &hi, &mut rng, &mut q);
+                }
+                attempts += 1;
+                since_new += 1;
+                if !ctx.attempt(w, &mut q)? || !robot.within_limits(&q) {
+                    continue;
+                }
+                if found
+                    .iter()
+                    .any(|f| same_solution(robot, f, &q, scfg.distinct_threshold))
+                {
+                    continue;
+                }
+                since_new = 0;
+                found.push(q.clone());
+            }
+        }
+    }
+    let mut pws = pose_obj.workspace();
+    let mut kept: Vec<(f64, crate::ik::Solution, ClearanceReport)> = Vec::new();
+    for q in found {
+        let pr = pose_obj.report(&mut pws, &q);
+        let c = ctx.model.check(robot, &q, &mut w.coll)?;
+        // Verified exactly: only solutions reaching the pose and clear are returned.
+        if pr.success && c.collision_free {
+            kept.push((
+                normalised_distance(robot, &q, start_q),
+                crate::ik::Solution {
+                    joints: q,
+                    position_error: pr.position_error,
+                    orientation_error: pr.orientation_error,
+                },
+                c,
+            ));
+        }
+    }
+    kept.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if let Some(k) = want {
+        kept.truncate(k);
+    }
+    for (_, s, c) in kept {
+        rep.solve.solutions.push(s);
+        rep.solution_clearances.push(c);
+    }
+    Ok(())
+}
+
+/// One pose of [`track_collision_free`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct CollisionTrackPose {
+    /// The pose's answer; `converged` means the pose reached **and** the clearance kept.
+    pub pose: crate::ik::track::TrackPose,
+    /// The exact clearance of `pose.q`.
+    pub clearance: ClearanceReport,
+}
+
+/// Solves `goals` in order keeping the clearance of `model`: pose `i` is a collision-free solve
+/// started at (`near`) the answer of pose `i − 1` (or `q_start`, or the middle of the limits),
+/// with the budget of `solver` and a seed derived from `seed` per pose, so the branch nearest
+/// the previous answer is preferred. A pose is continuous when it succeeded with a largest
+/// joint step at most `max_step`; a failed pose keeps the previous answer as the next start.
+pub fn track_collision_free(
+    robot: &Robot,
+    goals: &[Goal],
+    model: &CollisionModel,
+    solver: &SolverConfig,
+    cfg: &CollisionSolveConfig,
+    max_step: f64,
+    q_start: Option<&[f64]>,
+    seed: u64,
+) -> Result<Vec<CollisionTrackPose>> {
+    if !(max_step.is_finite() && max_step > 0.0) {
+        return Err(Error::InvalidConfig(format!(
+            "track: max_step must be a finite number > 0, got {max_step}"
+        )));
+    }
+    let mut prev: Option<Vec<f64>> = match q_start {
+        Some(q) => {
+            robot.check_joints_ignoring_limits(q)?;
+            let mut q = q.to_vec();
+            robot.clamp_to_limits(&mut q);
+            Some(q)
+        }
+        None => None,
+    };
+    let mut out = Vec::with_capacity(goals.len());
+    for (i, goal) in goals.iter().enumerate() {
+        let sc = SolverConfig {
+            near: prev.clone(),
+            solutions: 1,
+            ..solver.clone()
+        };
+        let seed = crate::seed::derive(seed, i as u64);
+        let r = solve_collision_free(robot, goal, model, &sc, cfg, seed)?;
+        let step = prev.as_ref().map_or(0.0, |p| {
+            p.iter()
+                .zip(&r.solve.joints)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        });
+        let ok = r.solve.success;
+        if ok {
+            prev = Some(r.solve.joints.clone());
+        }
+        out.push(CollisionTrackPose {
+            pose: crate::ik::track::TrackPose {
+                q: r.solve.joints,
+                converged: ok,
+                position_error: r.solve.position_error,
+                orientation_error: r.solve.orientation_error,
+                step,
+                continuous: ok && step <= max_step,
+            },
+            clearance: r.clearance,
+        });
+    }
+    Ok(out)
 }
