@@ -125,12 +125,14 @@ fn run_collision(
     if !(a.timeout_ms.is_finite() && a.timeout_ms > 0.0) {
         anyhow::bail!("--timeout-ms must be a number > 0, got {}", a.timeout_ms);
     }
-    let mut sc = swarmik::ik::solve::SolverConfig::default();
-    sc.tolerances = swarmik::Tolerances {
-        position_m: a.position_tolerance,
-        orientation_rad: a.orientation_tolerance,
+    let sc = swarmik::ik::solve::SolverConfig {
+        tolerances: swarmik::Tolerances {
+            position_m: a.position_tolerance,
+            orientation_rad: a.orientation_tolerance,
+        },
+        timeout_ms: Some(a.timeout_ms),
+        ..Default::default()
     };
-    sc.timeout_ms = Some(a.timeout_ms);
     let poses = swarmik::collision::track_collision_free(
         robot,
         goals,

@@ -101,9 +101,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )
     .map_err(|_| "the embedded font does not load")?;
     let views = [("side (x–z)", 0usize, 2usize), ("top (x–y)", 0, 1)];
-    let area = BitMapBackend::new(&out, (1200, 600)).into_drawing_area();
+    let area = BitMapBackend::new(&out, (1200, 640)).into_drawing_area();
     area.fill(&WHITE)?;
-    let panes = area.split_evenly((1, 2));
+    let (plots, legend) = area.split_vertically(600);
+    let panes = plots.split_evenly((1, 2));
     for ((title, u, v), pane) in views.iter().zip(panes.iter()) {
         let mut chart = ChartBuilder::on(pane)
             .caption(*title, ("sans-serif", 22))
@@ -147,9 +148,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     }
-    area.draw(&Text::new(
+    legend.draw(&Text::new(
         "red: plain LM answer (collides)   blue: collision-free answer   grey: obstacles",
-        (20, 580),
+        (20, 10),
         ("sans-serif", 16),
     ))?;
     area.present()?;

@@ -54,9 +54,9 @@ pub enum CollisionAlgorithm {
 #[derive(Debug, Clone)]
 pub(crate) enum ClosedForm {
     /// A 6R arm in closed form.
-    Six(crate::analytic::AnalyticIk),
+    Six(Box<crate::analytic::AnalyticIk>),
     /// A 7R arm with one joint sampled.
-    Seven(crate::analytic::AnalyticIk7),
+    Seven(Box<crate::analytic::AnalyticIk7>),
 }
 
 impl ClosedForm {
@@ -69,10 +69,10 @@ impl ClosedForm {
         match robot.dof() {
             6 => crate::analytic::AnalyticIk::new(robot)
                 .ok()
-                .map(ClosedForm::Six),
+                .map(|ik| ClosedForm::Six(Box::new(ik))),
             7 => crate::analytic::AnalyticIk7::new(robot, None)
                 .ok()
-                .map(ClosedForm::Seven),
+                .map(|ik| ClosedForm::Seven(Box::new(ik))),
             _ => None,
         }
     }
@@ -126,7 +126,7 @@ pub struct CollisionSolveConfig {
 impl Default for CollisionSolveConfig {
     fn default() -> Self {
         CollisionSolveConfig {
-            algorithm: CollisionAlgorithm::Lm,
+            algorithm: CollisionAlgorithm::Branches,
             margin_fraction: 0.002,
             penalty_weight: 1.0,
             repair_steps: 8,
@@ -728,6 +728,7 @@ pub struct CollisionTrackPose {
 /// with the budget of `solver` and a seed derived from `seed` per pose, so the branch nearest
 /// the previous answer is preferred. A pose is continuous when it succeeded with a largest
 /// joint step at most `max_step`; a failed pose keeps the previous answer as the next start.
+#[allow(clippy::too_many_arguments)]
 pub fn track_collision_free(
     robot: &Robot,
     goals: &[Goal],
